@@ -1,0 +1,151 @@
+//! The D2Q9 lattice (SPEC §2): velocities, weights, equilibrium and the Guo source.
+//!
+//! Everything here works on one node and is `#[inline]`, so the reference passes and the
+//! fused kernels share the same arithmetic and differ only in how they sweep memory.
+
+/// Number of discrete velocities.
+pub const Q: usize = 9;
+
+/// x components of the velocities, in the order of thesis Eq. 1.8.
+pub const CX: [i32; Q] = [0, 1, 0, -1, 0, 1, -1, -1, 1];
+/// y components of the velocities.
+pub const CY: [i32; Q] = [0, 0, 1, 0, -1, 1, 1, -1, -1];
+/// Lattice weights.
+pub const W: [f64; Q] = [
+    4.0 / 9.0,
+    1.0 / 9.0,
+    1.0 / 9.0,
+    1.0 / 9.0,
+    1.0 / 9.0,
+    1.0 / 36.0,
+    1.0 / 36.0,
+    1.0 / 36.0,
+    1.0 / 36.0,
+];
+/// Index of the opposite velocity: `c[OPP[q]] == -c[q]`.
+pub const OPP: [usize; Q] = [0, 3, 4, 1, 2, 7, 8, 5, 6];
+
+/// Squared lattice speed of sound.
+pub const CS2: f64 = 1.0 / 3.0;
+
+/// Kinematic viscosity of BGK with relaxation time `tau`: ν = c_s² (τ − ½).
+#[inline]
+pub fn viscosity(tau: f64) -> f64 {
+    CS2 * (tau - 0.5)
+}
+
+/// Equilibrium population `q` for density `rho` and velocity (`ux`, `uy`):
+/// `w ρ [1 + 3 c·u + 4.5 (c·u)² − 1.5 u²]`.
+#[inline]
+pub fn equilibrium(q: usize, rho: f64, ux: f64, uy: f64) -> f64 {
+    let cu = f64::from(CX[q]) * ux + f64::from(CY[q]) * uy;
+    let uu = ux * ux + uy * uy;
+    W[q] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * uu)
+}
+
+/// Guo source term `q` for relaxation rate `omega`, velocity `u` and force density `F`:
+/// `(1 − ω/2) w [3 (c − u) + 9 (c·u) c] · F`.
+#[inline]
+pub fn guo_source(q: usize, omega: f64, ux: f64, uy: f64, fx: f64, fy: f64) -> f64 {
+    let cx = f64::from(CX[q]);
+    let cy = f64::from(CY[q]);
+    let cu = cx * ux + cy * uy;
+    let ax = 3.0 * (cx - ux) + 9.0 * cu * cx;
+    let ay = 3.0 * (cy - uy) + 9.0 * cu * cy;
+    (1.0 - 0.5 * omega) * W[q] * (ax * fx + ay * fy)
+}
+
+/// Density and half-force velocity of one node's populations (SPEC §2 step 2):
+/// `ρ = Σ f`, `ρ u = Σ f c + F/2`.
+#[inline]
+pub fn moments(f: &[f64; Q], fx: f64, fy: f64) -> (f64, f64, f64) {
+    let mut rho = 0.0;
+    let mut mx = 0.0;
+    let mut my = 0.0;
+    for q in 0..Q {
+        rho += f[q];
+        mx += f64::from(CX[q]) * f[q];
+        my += f64::from(CY[q]) * f[q];
+    }
+    (rho, (mx + 0.5 * fx) / rho, (my + 0.5 * fy) / rho)
+}
+
+/// BGK collision of one population with the Guo source (SPEC §2 step 5).
+#[inline]
+pub fn collide(f: f64, feq: f64, omega: f64, source: f64) -> f64 {
+    f - omega * (f - feq) + source
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn weights_and_velocities_are_isotropic() {
+        let sum_w: f64 = W.iter().sum();
+        assert_relative_eq!(sum_w, 1.0, epsilon = 1e-15);
+        let mut m = [[0.0; 2]; 2];
+        for q in 0..Q {
+            let c = [f64::from(CX[q]), f64::from(CY[q])];
+            for a in 0..2 {
+                for b in 0..2 {
+                    m[a][b] += W[q] * c[a] * c[b];
+                }
+            }
+            assert_eq!(CX[OPP[q]], -CX[q]);
+            assert_eq!(CY[OPP[q]], -CY[q]);
+        }
+        assert_relative_eq!(m[0][0], CS2, epsilon = 1e-15);
+        assert_relative_eq!(m[1][1], CS2, epsilon = 1e-15);
+        assert_relative_eq!(m[0][1], 0.0, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn equilibrium_has_the_prescribed_moments() {
+        let (rho, ux, uy) = (1.07, 0.031, -0.017);
+        let (mut r, mut mx, mut my, mut pxx, mut pxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for q in 0..Q {
+            let e = equilibrium(q, rho, ux, uy);
+            let (cx, cy) = (f64::from(CX[q]), f64::from(CY[q]));
+            r += e;
+            mx += e * cx;
+            my += e * cy;
+            pxx += e * cx * cx;
+            pxy += e * cx * cy;
+        }
+        assert_relative_eq!(r, rho, max_relative = 1e-14);
+        assert_relative_eq!(mx, rho * ux, max_relative = 1e-13);
+        assert_relative_eq!(my, rho * uy, max_relative = 1e-13);
+        assert_relative_eq!(pxx, rho * CS2 + rho * ux * ux, max_relative = 1e-13);
+        assert_relative_eq!(pxy, rho * ux * uy, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn guo_source_adds_no_mass_and_the_scaled_force_as_momentum() {
+        let (omega, ux, uy, fx, fy) = (1.0 / 0.8, 0.02, -0.04, 3e-4, -7e-5);
+        let (mut s0, mut sx, mut sy) = (0.0, 0.0, 0.0);
+        for q in 0..Q {
+            let s = guo_source(q, omega, ux, uy, fx, fy);
+            s0 += s;
+            sx += s * f64::from(CX[q]);
+            sy += s * f64::from(CY[q]);
+        }
+        let scale = 1.0 - 0.5 * omega;
+        assert!(s0.abs() < 1e-19, "Σ S = {s0}");
+        assert_relative_eq!(sx, scale * fx, max_relative = 1e-12);
+        assert_relative_eq!(sy, scale * fy, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn moments_include_half_the_force() {
+        let mut f = [0.0; Q];
+        for (q, fq) in f.iter_mut().enumerate() {
+            *fq = equilibrium(q, 1.0, 0.01, 0.0);
+        }
+        let (rho, ux, uy) = moments(&f, 2e-3, -4e-3);
+        assert_relative_eq!(rho, 1.0, max_relative = 1e-15);
+        assert_relative_eq!(ux, 0.01 + 1e-3, max_relative = 1e-13);
+        assert_relative_eq!(uy, -2e-3, max_relative = 1e-13);
+    }
+}

@@ -1,0 +1,11 @@
+//! Numerical kernels of lbrmt: the D2Q9 lattice and the passes of the lattice Boltzmann
+//! step. Kernels take rows (slices) and scalars, allocate nothing, and know nothing of
+//! grids, halos, bodies, threads or files; the `lbrmt` crate arranges those.
+
+#![deny(missing_docs)]
+
+pub mod d2q9;
+pub mod reference;
+pub mod variant;
+
+pub use variant::Variant;

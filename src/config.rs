@@ -1,0 +1,173 @@
+//! What a simulation is built from, in lattice units, and its validation.
+
+use crate::boundary::Boundaries;
+use crate::error::{Error, Result, finite, positive};
+use lbrmt_kernels::Variant;
+
+/// The largest grid accepted, in nodes: about 23 arrays of 8 bytes per node, so this is
+/// already ≈ 200 GB; anything larger is a typo, not a simulation.
+pub const MAX_NODES: usize = 1 << 30;
+
+/// The force density on the fluid.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Forcing {
+    /// The same force on every node.
+    Uniform([f64; 2]),
+    /// A force per node, row-major (`index = j * nx + i`), `nx * ny` values each.
+    Field {
+        /// x components.
+        fx: Vec<f64>,
+        /// y components.
+        fy: Vec<f64>,
+    },
+}
+
+/// The macroscopic state at t = 0.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Initial {
+    /// Uniform density and velocity.
+    Uniform {
+        /// Density.
+        rho: f64,
+        /// Velocity.
+        u: [f64; 2],
+    },
+    /// Per-node density and velocity, row-major (`index = j * nx + i`), `nx * ny` each.
+    Fields {
+        /// Density.
+        rho: Vec<f64>,
+        /// Velocity, x.
+        ux: Vec<f64>,
+        /// Velocity, y.
+        uy: Vec<f64>,
+    },
+}
+
+/// A fluid simulation in lattice units (Δx = Δt = 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    /// Nodes along x.
+    pub nx: usize,
+    /// Nodes along y.
+    pub ny: usize,
+    /// Relaxation time of the fluid (material label 0); ν = (τ − ½)/3.
+    pub tau: f64,
+    /// Relaxation times of material labels 1, 2, … (empty: every node is fluid).
+    pub materials: Vec<f64>,
+    /// The four sides of the domain.
+    pub boundaries: Boundaries,
+    /// The force density.
+    pub forcing: Forcing,
+    /// The state at t = 0.
+    pub initial: Initial,
+    /// Which kernel computes the step.
+    pub kernel: Variant,
+}
+
+impl Config {
+    /// A fluid at rest with ρ = 1 in an `nx × ny` periodic box, relaxation time `tau`.
+    pub fn new(nx: usize, ny: usize, tau: f64) -> Self {
+        Config {
+            nx,
+            ny,
+            tau,
+            materials: Vec::new(),
+            boundaries: Boundaries::periodic(),
+            forcing: Forcing::Uniform([0.0, 0.0]),
+            initial: Initial::Uniform {
+                rho: 1.0,
+                u: [0.0, 0.0],
+            },
+            kernel: Variant::Reference,
+        }
+    }
+
+    /// Checks every parameter; the error names the first one out of range.
+    pub fn validate(&self) -> Result<()> {
+        for (name, n) in [("nx", self.nx), ("ny", self.ny)] {
+            if n == 0 || n > MAX_NODES {
+                return Err(Error::out_of_range(
+                    name,
+                    n,
+                    format!("must be between 1 and {MAX_NODES}"),
+                ));
+            }
+        }
+        if self.nx.saturating_mul(self.ny) > MAX_NODES {
+            return Err(Error::out_of_range(
+                "nx * ny",
+                format!("{} * {}", self.nx, self.ny),
+                format!("the grid must have at most {MAX_NODES} nodes"),
+            ));
+        }
+        check_tau("tau", self.tau)?;
+        if self.materials.len() > usize::from(u8::MAX) {
+            return Err(Error::out_of_range(
+                "materials",
+                format!("{} entries", self.materials.len()),
+                format!("at most {} materials besides the fluid", u8::MAX),
+            ));
+        }
+        for (k, &tau) in self.materials.iter().enumerate() {
+            check_tau(&format!("materials[{k}].tau"), tau)?;
+        }
+        self.boundaries.validate()?;
+        let nodes = self.nx * self.ny;
+        match &self.forcing {
+            Forcing::Uniform([fx, fy]) => {
+                finite("force.x", *fx)?;
+                finite("force.y", *fy)?;
+            }
+            Forcing::Field { fx, fy } => {
+                check_field("force.x", fx, nodes, finite)?;
+                check_field("force.y", fy, nodes, finite)?;
+            }
+        }
+        match &self.initial {
+            Initial::Uniform { rho, u } => {
+                positive("initial.rho", *rho)?;
+                finite("initial.u.x", u[0])?;
+                finite("initial.u.y", u[1])?;
+            }
+            Initial::Fields { rho, ux, uy } => {
+                check_field("initial.rho", rho, nodes, positive)?;
+                check_field("initial.u.x", ux, nodes, finite)?;
+                check_field("initial.u.y", uy, nodes, finite)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// τ must exceed ½: at ½ the viscosity vanishes and below it turns negative.
+pub(crate) fn check_tau(name: &str, tau: f64) -> Result<f64> {
+    if tau.is_finite() && tau > 0.5 {
+        Ok(tau)
+    } else {
+        Err(Error::out_of_range(
+            name,
+            tau,
+            "must be a finite number > 0.5",
+        ))
+    }
+}
+
+/// Checks a per-node field's length and every value, naming the first bad node.
+pub(crate) fn check_field(
+    name: &str,
+    values: &[f64],
+    nodes: usize,
+    check: fn(&str, f64) -> Result<f64>,
+) -> Result<()> {
+    if values.len() != nodes {
+        return Err(Error::out_of_range(
+            format!("{name} (length)"),
+            values.len(),
+            format!("must have nx * ny = {nodes} values"),
+        ));
+    }
+    for (k, &v) in values.iter().enumerate() {
+        check(&format!("{name}[{k}]"), v)?;
+    }
+    Ok(())
+}

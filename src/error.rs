@@ -1,0 +1,69 @@
+//! The crate's error type. Every refusal of user input names the parameter, the value
+//! given and the range allowed, so that a message alone tells the user what to change.
+
+use std::fmt;
+
+/// What went wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A parameter lies outside its allowed range.
+    #[error("{name} = {value} is out of range: {allowed}")]
+    OutOfRange {
+        /// The parameter, as the user spelled it (e.g. `tau`, `boundaries.top`).
+        name: String,
+        /// The value given, formatted.
+        value: String,
+        /// What is allowed, as a phrase (e.g. `must be > 0.5`).
+        allowed: String,
+    },
+    /// Two parameters that cannot be used together.
+    #[error("{first} and {second} conflict: {why}")]
+    Conflict {
+        /// The first parameter and its value.
+        first: String,
+        /// The second parameter and its value.
+        second: String,
+        /// Why they cannot go together.
+        why: String,
+    },
+}
+
+impl Error {
+    /// A parameter out of range.
+    pub fn out_of_range(
+        name: impl Into<String>,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Error::OutOfRange {
+            name: name.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
+/// The crate's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Refuses a value that is not finite.
+pub(crate) fn finite(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::out_of_range(name, value, "must be a finite number"))
+    }
+}
+
+/// Refuses a value that is not finite and strictly positive.
+pub(crate) fn positive(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::out_of_range(
+            name,
+            value,
+            "must be a finite number > 0",
+        ))
+    }
+}

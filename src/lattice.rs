@@ -1,0 +1,369 @@
+//! Structure-of-arrays storage of the populations and the per-node fields (SPEC §1).
+//!
+//! Every array has the same shape: `(ny + 4)` rows of `stride` doubles, a halo of 2 nodes
+//! on each side. The stride is a multiple of 8 doubles and each array starts 2 doubles
+//! before a 64-byte boundary, so the first *interior* node of every row is 64-byte
+//! aligned: with the halo node aligned instead, every 512-bit store of the interior
+//! would split a cache line. The 18 population arrays (two buffers) share one
+//! 4 KiB-aligned allocation at offsets that fall on distinct cache lines modulo 4 KiB,
+//! as do the five f64 fields in theirs, so no two arrays alias in the 4 KiB
+//! store-forwarding check while a kernel walks them in lockstep.
+
+use aligned_vec::{AVec, ConstAlign};
+use lbrmt_kernels::d2q9::Q;
+
+/// Ghost layers on each side of the grid.
+pub const HALO: usize = 2;
+
+const PAGE: usize = 4096;
+const PAGE_DOUBLES: usize = PAGE / 8;
+/// Doubles between the 4 KiB phases of successive arrays: two cache lines, so all 23
+/// arrays (18 populations and 5 fields) fit in one page without repeating a phase.
+const PHASE_STEP: usize = 16;
+/// Offset of the halo node before the 64-byte aligned first interior node.
+const LEAD: usize = 8 - HALO;
+const POP_ARRAYS: usize = 2 * Q;
+const FIELD_ARRAYS: usize = 5;
+const _: () = assert!(LEAD + PHASE_STEP * (POP_ARRAYS + FIELD_ARRAYS) <= PAGE_DOUBLES);
+
+type Buffer = AVec<f64, ConstAlign<PAGE>>;
+
+/// The shape of every per-node array: grid size, halo and padded row stride.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shape {
+    /// Interior nodes along x.
+    pub nx: usize,
+    /// Interior nodes along y.
+    pub ny: usize,
+    /// Doubles from one row to the next: a multiple of 8, at least `nx + 2 HALO`.
+    pub stride: usize,
+}
+
+impl Shape {
+    /// The shape of an `nx × ny` grid with its halo.
+    pub fn new(nx: usize, ny: usize) -> Self {
+        Shape {
+            nx,
+            ny,
+            stride: (nx + 2 * HALO).next_multiple_of(8),
+        }
+    }
+
+    /// Elements of one array, halo and padding included.
+    pub fn len(&self) -> usize {
+        (self.ny + 2 * HALO) * self.stride
+    }
+
+    /// Whether the grid has no nodes (never true for a validated grid).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Index of node `(i, j)`; halo nodes have `i` or `j` in `−2..0` or `n..n + 2`.
+    #[inline]
+    pub fn idx(&self, i: isize, j: isize) -> usize {
+        debug_assert!(i >= -(HALO as isize) && i < (self.nx + HALO) as isize);
+        debug_assert!(j >= -(HALO as isize) && j < (self.ny + HALO) as isize);
+        (j + HALO as isize) as usize * self.stride + (i + HALO as isize) as usize
+    }
+
+    /// Index range of the interior nodes of row `j` (which may be a halo row).
+    #[inline]
+    pub fn row(&self, j: isize) -> std::ops::Range<usize> {
+        let start = self.idx(0, j);
+        start..start + self.nx
+    }
+
+    /// Whether `(i, j)` is an interior node.
+    #[inline]
+    pub fn is_interior(&self, i: isize, j: isize) -> bool {
+        i >= 0 && j >= 0 && (i as usize) < self.nx && (j as usize) < self.ny
+    }
+}
+
+/// Offsets (in doubles) of `count` arrays of `len` doubles in one page-aligned
+/// allocation: each at phase `LEAD + PHASE_STEP * (first + k)` modulo a page.
+fn array_offsets<const N: usize>(len: usize, first: usize) -> ([usize; N], usize) {
+    let mut offsets = [0; N];
+    let mut next = 0usize;
+    for (k, off) in offsets.iter_mut().enumerate() {
+        let phase = LEAD + PHASE_STEP * (first + k);
+        let start = next.next_multiple_of(PAGE_DOUBLES) + phase;
+        *off = start;
+        next = start + len;
+    }
+    (offsets, next)
+}
+
+fn zeroed(n: usize) -> Buffer {
+    AVec::from_iter(PAGE, std::iter::repeat_n(0.0, n))
+}
+
+/// Splits `data` into disjoint mutable arrays of `len` at increasing `offsets`.
+fn split_arrays<'a, const N: usize>(
+    data: &'a mut [f64],
+    offsets: &[usize; N],
+    len: usize,
+) -> [&'a mut [f64]; N] {
+    let mut rest = data;
+    let mut taken = 0;
+    let mut out: [Option<&'a mut [f64]>; N] = std::array::from_fn(|_| None);
+    for (slot, &off) in out.iter_mut().zip(offsets) {
+        let (_, tail) = std::mem::take(&mut rest).split_at_mut(off - taken);
+        let (array, tail) = tail.split_at_mut(len);
+        *slot = Some(array);
+        rest = tail;
+        taken = off + len;
+    }
+    out.map(|a| a.expect("every offset yields an array"))
+}
+
+/// The populations (two buffers), the macroscopic fields and the material labels.
+#[derive(Clone, Debug)]
+pub struct Lattice {
+    shape: Shape,
+    pops: Buffer,
+    pop_offsets: [usize; POP_ARRAYS],
+    fields: Buffer,
+    field_offsets: [usize; FIELD_ARRAYS],
+    labels: Vec<u8>,
+    /// Which buffer (0 or 1) holds the latest post-collision populations.
+    current: usize,
+}
+
+/// The macroscopic fields, by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Field {
+    /// Density ρ.
+    Rho = 0,
+    /// Velocity, x component.
+    Ux = 1,
+    /// Velocity, y component.
+    Uy = 2,
+    /// Force density, x component.
+    Fx = 3,
+    /// Force density, y component.
+    Fy = 4,
+}
+
+/// Mutable access to everything one LB step touches, borrowed at once.
+pub struct StepView<'a> {
+    /// The grid's shape.
+    pub shape: Shape,
+    /// The latest post-collision populations, ghosts filled.
+    pub src: [&'a [f64]; Q],
+    /// The buffer the step writes.
+    pub dst: [&'a mut [f64]; Q],
+    /// Density.
+    pub rho: &'a mut [f64],
+    /// Velocity, x.
+    pub ux: &'a mut [f64],
+    /// Velocity, y.
+    pub uy: &'a mut [f64],
+    /// Force density, x.
+    pub fx: &'a [f64],
+    /// Force density, y.
+    pub fy: &'a [f64],
+    /// Material labels.
+    pub labels: &'a [u8],
+}
+
+impl Lattice {
+    /// A zeroed lattice of `nx × ny` interior nodes. The caller validates the size.
+    pub fn new(nx: usize, ny: usize) -> Self {
+        let shape = Shape::new(nx, ny);
+        let len = shape.len();
+        let (pop_offsets, pop_total) = array_offsets::<POP_ARRAYS>(len, 0);
+        let (field_offsets, field_total) = array_offsets::<FIELD_ARRAYS>(len, POP_ARRAYS);
+        Lattice {
+            shape,
+            pops: zeroed(pop_total),
+            pop_offsets,
+            fields: zeroed(field_total),
+            field_offsets,
+            labels: vec![0; len],
+            current: 0,
+        }
+    }
+
+    /// The grid's shape.
+    pub fn shape(&self) -> Shape {
+        self.shape
+    }
+
+    fn pop_range(&self, buffer: usize, q: usize) -> std::ops::Range<usize> {
+        let off = self.pop_offsets[buffer * Q + q];
+        off..off + self.shape.len()
+    }
+
+    /// Population `q` of the latest post-collision buffer.
+    pub fn f(&self, q: usize) -> &[f64] {
+        &self.pops[self.pop_range(self.current, q)]
+    }
+
+    /// Population `q` of buffer `buffer` (0 or 1), for layout checks.
+    pub fn buffer(&self, buffer: usize, q: usize) -> &[f64] {
+        &self.pops[self.pop_range(buffer, q)]
+    }
+
+    /// The nine arrays of the latest post-collision buffer, mutable.
+    pub fn current_mut(&mut self) -> [&mut [f64]; Q] {
+        let len = self.shape.len();
+        let offsets: [usize; Q] = std::array::from_fn(|q| self.pop_offsets[self.current * Q + q]);
+        split_arrays(&mut self.pops, &offsets, len)
+    }
+
+    /// The current populations (mutable) with the density (for moving walls).
+    pub fn current_mut_with_rho(&mut self) -> ([&mut [f64]; Q], &[f64]) {
+        let len = self.shape.len();
+        let offsets: [usize; Q] = std::array::from_fn(|q| self.pop_offsets[self.current * Q + q]);
+        let rho_range =
+            self.field_offsets[Field::Rho as usize]..self.field_offsets[Field::Rho as usize] + len;
+        (
+            split_arrays(&mut self.pops, &offsets, len),
+            &self.fields[rho_range],
+        )
+    }
+
+    /// Population `q` at node `(i, j)` of the latest post-collision buffer.
+    pub fn f_at(&self, q: usize, i: isize, j: isize) -> f64 {
+        self.f(q)[self.shape.idx(i, j)]
+    }
+
+    /// A macroscopic field.
+    pub fn field(&self, field: Field) -> &[f64] {
+        let off = self.field_offsets[field as usize];
+        &self.fields[off..off + self.shape.len()]
+    }
+
+    /// A macroscopic field, mutable.
+    pub fn field_mut(&mut self, field: Field) -> &mut [f64] {
+        let off = self.field_offsets[field as usize];
+        let len = self.shape.len();
+        &mut self.fields[off..off + len]
+    }
+
+    /// A macroscopic field at node `(i, j)`.
+    pub fn field_at(&self, field: Field, i: isize, j: isize) -> f64 {
+        self.field(field)[self.shape.idx(i, j)]
+    }
+
+    /// The material labels.
+    pub fn labels(&self) -> &[u8] {
+        &self.labels
+    }
+
+    /// The material labels, mutable.
+    pub fn labels_mut(&mut self) -> &mut [u8] {
+        &mut self.labels
+    }
+
+    /// Everything a step touches; `dst` is the buffer that does not hold the current state.
+    pub fn step_view(&mut self) -> StepView<'_> {
+        let len = self.shape.len();
+        let all = split_arrays(&mut self.pops, &self.pop_offsets, len);
+        let [
+            f0,
+            f1,
+            f2,
+            f3,
+            f4,
+            f5,
+            f6,
+            f7,
+            f8,
+            g0,
+            g1,
+            g2,
+            g3,
+            g4,
+            g5,
+            g6,
+            g7,
+            g8,
+        ] = all;
+        let (a, b) = (
+            [f0, f1, f2, f3, f4, f5, f6, f7, f8],
+            [g0, g1, g2, g3, g4, g5, g6, g7, g8],
+        );
+        let (src, dst) = if self.current == 0 { (a, b) } else { (b, a) };
+        let [rho, ux, uy, fx, fy] = split_arrays(&mut self.fields, &self.field_offsets, len);
+        StepView {
+            shape: self.shape,
+            src: src.map(|s| &*s),
+            dst,
+            rho,
+            ux,
+            uy,
+            fx,
+            fy,
+            labels: &self.labels,
+        }
+    }
+
+    /// Makes the buffer the last step wrote the current one.
+    pub fn swap(&mut self) {
+        self.current = 1 - self.current;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interior_rows_are_cache_line_aligned_and_strides_padded() {
+        for (nx, ny) in [(1, 1), (7, 3), (300, 100), (61, 17)] {
+            let lat = Lattice::new(nx, ny);
+            let s = lat.shape();
+            assert_eq!(s.stride % 8, 0);
+            assert!(s.stride >= nx + 2 * HALO);
+            for b in 0..2 {
+                for q in 0..Q {
+                    let a = lat.buffer(b, q);
+                    for j in -2..(ny as isize + 2) {
+                        let addr = a[s.row(j)].as_ptr() as usize;
+                        assert_eq!(addr % 64, 0, "buffer {b} q {q} row {j}");
+                    }
+                }
+            }
+            for field in [Field::Rho, Field::Ux, Field::Uy, Field::Fx, Field::Fy] {
+                assert_eq!(lat.field(field)[s.row(0)].as_ptr() as usize % 64, 0);
+            }
+        }
+    }
+
+    #[test]
+    fn no_two_arrays_share_an_address_modulo_4k() {
+        let lat = Lattice::new(300, 100);
+        let mut phases: Vec<usize> = Vec::new();
+        for b in 0..2 {
+            for q in 0..Q {
+                phases.push(lat.buffer(b, q).as_ptr() as usize % PAGE);
+            }
+        }
+        for field in [Field::Rho, Field::Ux, Field::Uy, Field::Fx, Field::Fy] {
+            phases.push(lat.field(field).as_ptr() as usize % PAGE);
+        }
+        let mut sorted = phases.clone();
+        sorted.sort_unstable();
+        for w in sorted.windows(2) {
+            assert!(w[1] - w[0] >= 64, "phases {phases:?}");
+        }
+    }
+
+    #[test]
+    fn step_view_splits_the_two_buffers() {
+        let mut lat = Lattice::new(5, 4);
+        let k = lat.shape().idx(1, 2);
+        {
+            let v = lat.step_view();
+            v.dst[3][k] = 7.0;
+        }
+        assert_eq!(lat.f_at(3, 1, 2), 0.0);
+        lat.swap();
+        assert_eq!(lat.f_at(3, 1, 2), 7.0);
+        lat.current_mut()[3][k] = 8.0;
+        assert_eq!(lat.f(3)[k], 8.0);
+    }
+}

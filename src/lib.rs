@@ -1,0 +1,33 @@
+//! lbrmt: 2D fluid–structure interaction with the lattice-Boltzmann reference map
+//! technique (LB-RMT) on one fixed grid. See `SPEC.md` for what is computed.
+//!
+//! So far: the D2Q9 BGK fluid with Guo forcing, computed by the scalar reference passes
+//! of [`lbrmt_kernels::reference`], with periodic, bounce-back and moving-wall boundaries.
+//!
+//! ```
+//! use lbrmt::{Boundaries, Config, Forcing, Simulation};
+//!
+//! let mut config = Config::new(8, 16, 0.8);
+//! config.boundaries = Boundaries::channel();
+//! config.forcing = Forcing::Uniform([1e-6, 0.0]);
+//! let mut sim = Simulation::new(config)?;
+//! sim.run(100);
+//! assert!(sim.ux().at(4, 8) > 0.0);
+//! # Ok::<(), lbrmt::Error>(())
+//! ```
+
+#![deny(missing_docs)]
+
+pub mod boundary;
+pub mod config;
+pub mod error;
+pub mod info;
+pub mod lattice;
+pub mod simulation;
+mod step;
+
+pub use boundary::{Boundaries, Side};
+pub use config::{Config, Forcing, Initial};
+pub use error::{Error, Result};
+pub use lbrmt_kernels::Variant;
+pub use simulation::{Grid, Simulation};
