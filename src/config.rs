@@ -54,6 +54,9 @@ pub struct Config {
     pub tau: f64,
     /// Relaxation times of material labels 1, 2, … (empty: every node is fluid).
     pub materials: Vec<f64>,
+    /// Material label of every node, row-major (`index = j * nx + i`): 0 is the fluid,
+    /// `k ≥ 1` relaxes with `materials[k − 1]`. Empty: every node is fluid.
+    pub labels: Vec<u8>,
     /// The four sides of the domain.
     pub boundaries: Boundaries,
     /// The force density.
@@ -72,6 +75,7 @@ impl Config {
             ny,
             tau,
             materials: Vec::new(),
+            labels: Vec::new(),
             boundaries: Boundaries::periodic(),
             forcing: Forcing::Uniform([0.0, 0.0]),
             initial: Initial::Uniform {
@@ -113,6 +117,9 @@ impl Config {
         }
         self.boundaries.validate()?;
         let nodes = self.nx * self.ny;
+        if !self.labels.is_empty() {
+            check_labels(&self.labels, nodes, self.materials.len())?;
+        }
         match &self.forcing {
             Forcing::Uniform([fx, fy]) => {
                 finite("force.x", *fx)?;
@@ -168,6 +175,29 @@ pub(crate) fn check_field(
     }
     for (k, &v) in values.iter().enumerate() {
         check(&format!("{name}[{k}]"), v)?;
+    }
+    Ok(())
+}
+
+/// Checks per-node material labels: `nodes` of them, each at most `materials`.
+pub(crate) fn check_labels(labels: &[u8], nodes: usize, materials: usize) -> Result<()> {
+    if labels.len() != nodes {
+        return Err(Error::out_of_range(
+            "labels (length)",
+            labels.len(),
+            format!("must have nx * ny = {nodes} values"),
+        ));
+    }
+    if let Some((n, &bad)) = labels
+        .iter()
+        .enumerate()
+        .find(|&(_, &l)| usize::from(l) > materials)
+    {
+        return Err(Error::out_of_range(
+            format!("labels[{n}]"),
+            bad,
+            format!("must be between 0 and {materials} (the number of materials)"),
+        ));
     }
     Ok(())
 }

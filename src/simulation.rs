@@ -1,8 +1,8 @@
 //! `Simulation`: a validated configuration, its lattice, and the time loop.
 
 use crate::boundary::{Boundaries, fill_ghosts};
-use crate::config::{Config, Forcing, Initial, check_field};
-use crate::error::{Error, Result, finite};
+use crate::config::{Config, Forcing, Initial, check_field, check_labels};
+use crate::error::{Result, finite};
 use crate::lattice::{Field, Lattice, Shape};
 use crate::step::{Coefficients, initialise, reference_step};
 use lbrmt_kernels::Variant;
@@ -55,6 +55,15 @@ impl<'a> Grid<'a> {
     }
 }
 
+/// Writes `value(n)` at every interior node, `n` counting row-major (`j * nx + i`).
+fn fill_interior<T>(data: &mut [T], shape: Shape, value: impl Fn(usize) -> T) {
+    for j in 0..shape.ny {
+        for (k, at) in shape.row(j as isize).enumerate() {
+            data[at] = value(j * shape.nx + k);
+        }
+    }
+}
+
 /// A running simulation.
 #[derive(Clone, Debug)]
 pub struct Simulation {
@@ -72,25 +81,16 @@ impl Simulation {
         config.validate()?;
         let mut lattice = Lattice::new(config.nx, config.ny);
         let shape = lattice.shape();
-        let interior = |j: usize| shape.row(j as isize);
-        let put = |lattice: &mut Lattice, field: Field, values: &dyn Fn(usize) -> f64| {
-            let data = lattice.field_mut(field);
-            for j in 0..shape.ny {
-                for (k, at) in interior(j).enumerate() {
-                    data[at] = values(j * shape.nx + k);
-                }
-            }
-        };
         match &config.initial {
             Initial::Uniform { rho, u } => {
-                put(&mut lattice, Field::Rho, &|_| *rho);
-                put(&mut lattice, Field::Ux, &|_| u[0]);
-                put(&mut lattice, Field::Uy, &|_| u[1]);
+                fill_interior(lattice.field_mut(Field::Rho), shape, |_| *rho);
+                fill_interior(lattice.field_mut(Field::Ux), shape, |_| u[0]);
+                fill_interior(lattice.field_mut(Field::Uy), shape, |_| u[1]);
             }
             Initial::Fields { rho, ux, uy } => {
-                put(&mut lattice, Field::Rho, &|n| rho[n]);
-                put(&mut lattice, Field::Ux, &|n| ux[n]);
-                put(&mut lattice, Field::Uy, &|n| uy[n]);
+                fill_interior(lattice.field_mut(Field::Rho), shape, |n| rho[n]);
+                fill_interior(lattice.field_mut(Field::Ux), shape, |n| ux[n]);
+                fill_interior(lattice.field_mut(Field::Uy), shape, |n| uy[n]);
             }
         }
         let mut omega = vec![1.0 / config.tau];
@@ -106,6 +106,9 @@ impl Simulation {
             steps: 0,
         };
         sim.store_forcing(&config.forcing);
+        if !config.labels.is_empty() {
+            sim.store_labels(&config.labels);
+        }
         initialise(&mut sim.lattice, &sim.coefficients);
         fill_ghosts(&mut sim.lattice, &sim.boundaries);
         Ok(sim)
@@ -113,23 +116,18 @@ impl Simulation {
 
     fn store_forcing(&mut self, forcing: &Forcing) {
         let shape = self.lattice.shape();
-        let (uniform, fx_of, fy_of): (
-            _,
-            Box<dyn Fn(usize) -> f64 + '_>,
-            Box<dyn Fn(usize) -> f64 + '_>,
-        ) = match forcing {
-            Forcing::Uniform(f) => (Some(*f), Box::new(move |_| f[0]), Box::new(move |_| f[1])),
-            Forcing::Field { fx, fy } => (None, Box::new(|n| fx[n]), Box::new(|n| fy[n])),
-        };
-        for (field, value) in [(Field::Fx, &fx_of), (Field::Fy, &fy_of)] {
-            let data = self.lattice.field_mut(field);
-            for j in 0..shape.ny {
-                for (k, at) in shape.row(j as isize).enumerate() {
-                    data[at] = value(j * shape.nx + k);
-                }
+        self.coefficients.uniform_force = match forcing {
+            Forcing::Uniform(f) => {
+                fill_interior(self.lattice.field_mut(Field::Fx), shape, |_| f[0]);
+                fill_interior(self.lattice.field_mut(Field::Fy), shape, |_| f[1]);
+                Some(*f)
             }
-        }
-        self.coefficients.uniform_force = uniform;
+            Forcing::Field { fx, fy } => {
+                fill_interior(self.lattice.field_mut(Field::Fx), shape, |n| fx[n]);
+                fill_interior(self.lattice.field_mut(Field::Fy), shape, |n| fy[n]);
+                None
+            }
+        };
     }
 
     /// Replaces the force density used from the next step on.
@@ -153,36 +151,18 @@ impl Simulation {
     /// `k ≥ 1` relaxes with `materials[k − 1]` of the configuration.
     pub fn set_labels(&mut self, labels: &[u8]) -> Result<()> {
         let shape = self.lattice.shape();
-        let nodes = shape.nx * shape.ny;
-        if labels.len() != nodes {
-            return Err(Error::out_of_range(
-                "labels (length)",
-                labels.len(),
-                format!("must have nx * ny = {nodes} values"),
-            ));
-        }
-        let max = self.coefficients.omega.len() - 1;
-        if let Some((n, &bad)) = labels
-            .iter()
-            .enumerate()
-            .find(|&(_, &l)| usize::from(l) > max)
-        {
-            return Err(Error::out_of_range(
-                format!("labels[{n}]"),
-                bad,
-                format!("must be between 0 and {max} (the number of materials)"),
-            ));
-        }
-        if max == 0 {
-            return Ok(());
-        }
-        let data = self.lattice.labels_mut();
-        for j in 0..shape.ny {
-            for (k, at) in shape.row(j as isize).enumerate() {
-                data[at] = labels[j * shape.nx + k];
-            }
-        }
+        check_labels(
+            labels,
+            shape.nx * shape.ny,
+            self.coefficients.omega.len() - 1,
+        )?;
+        self.store_labels(labels);
         Ok(())
+    }
+
+    fn store_labels(&mut self, labels: &[u8]) {
+        let shape = self.lattice.shape();
+        fill_interior(self.lattice.labels_mut(), shape, |n| labels[n]);
     }
 
     /// Advances one time step.

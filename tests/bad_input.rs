@@ -1,0 +1,110 @@
+//! `Simulation::new` refuses bad configurations with an error naming the parameter and
+//! its value, and never panics.
+
+use lbrmt::{Boundaries, Config, Forcing, Initial, Side, Simulation};
+
+fn refused(config: Config, expect: &[&str]) {
+    let err = Simulation::new(config).expect_err("configuration should be refused");
+    let msg = err.to_string();
+    for part in expect {
+        assert!(msg.contains(part), "message {msg:?} lacks {part:?}");
+    }
+}
+
+#[test]
+fn zero_grid_dimensions_are_refused() {
+    refused(Config::new(0, 8, 0.8), &["nx = 0", "between 1 and"]);
+    refused(Config::new(8, 0, 0.8), &["ny = 0", "between 1 and"]);
+}
+
+#[test]
+fn absurd_grid_sizes_are_refused_before_allocating() {
+    refused(Config::new(1 << 20, 1 << 20, 0.8), &["nx * ny", "at most"]);
+}
+
+#[test]
+fn tau_at_or_below_one_half_is_refused() {
+    refused(Config::new(8, 8, 0.5), &["tau = 0.5", "> 0.5"]);
+    refused(Config::new(8, 8, 0.3), &["tau = 0.3", "> 0.5"]);
+    refused(Config::new(8, 8, -1.0), &["tau = -1", "> 0.5"]);
+    let mut config = Config::new(8, 8, 0.8);
+    config.materials = vec![0.9, 0.49];
+    refused(config, &["materials[1].tau = 0.49", "> 0.5"]);
+}
+
+#[test]
+fn non_finite_values_are_refused() {
+    refused(Config::new(8, 8, f64::NAN), &["tau = NaN"]);
+    refused(Config::new(8, 8, f64::INFINITY), &["tau = inf"]);
+
+    let mut config = Config::new(8, 8, 0.8);
+    config.forcing = Forcing::Uniform([0.0, f64::NAN]);
+    refused(config, &["force.y = NaN", "finite"]);
+
+    let mut config = Config::new(4, 2, 0.8);
+    let mut ux = vec![0.0; 8];
+    ux[5] = f64::NEG_INFINITY;
+    config.initial = Initial::Fields {
+        rho: vec![1.0; 8],
+        ux,
+        uy: vec![0.0; 8],
+    };
+    refused(config, &["initial.u.x[5] = -inf", "finite"]);
+
+    let mut config = Config::new(8, 8, 0.8);
+    config.boundaries = Boundaries {
+        top: Side::MovingWall { speed: f64::NAN },
+        ..Boundaries::channel()
+    };
+    refused(config, &["boundaries.top.speed = NaN"]);
+}
+
+#[test]
+fn non_positive_density_is_refused() {
+    let mut config = Config::new(8, 8, 0.8);
+    config.initial = Initial::Uniform {
+        rho: 0.0,
+        u: [0.0; 2],
+    };
+    refused(config, &["initial.rho = 0", "> 0"]);
+}
+
+#[test]
+fn fields_of_the_wrong_length_are_refused() {
+    let mut config = Config::new(4, 4, 0.8);
+    config.forcing = Forcing::Field {
+        fx: vec![0.0; 15],
+        fy: vec![0.0; 16],
+    };
+    refused(config, &["force.x (length) = 15", "16"]);
+}
+
+#[test]
+fn moving_wall_on_a_periodic_side_is_refused() {
+    let mut config = Config::new(8, 8, 0.8);
+    config.boundaries = Boundaries {
+        right: Side::MovingWall { speed: 0.01 },
+        ..Boundaries::periodic()
+    };
+    refused(
+        config,
+        &[
+            "boundaries.left = periodic",
+            "boundaries.right = moving wall (speed 0.01)",
+            "periodic",
+        ],
+    );
+}
+
+#[test]
+fn labels_beyond_the_material_table_are_refused() {
+    let mut config = Config::new(2, 2, 0.8);
+    config.materials = vec![1.0];
+    let mut sim = Simulation::new(config).unwrap();
+    let err = sim.set_labels(&[0, 1, 2, 0]).unwrap_err().to_string();
+    assert!(
+        err.contains("labels[2] = 2") && err.contains("between 0 and 1"),
+        "{err}"
+    );
+    sim.set_labels(&[0, 1, 1, 0]).unwrap();
+}

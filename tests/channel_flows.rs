@@ -1,0 +1,109 @@
+//! Steady channel flows against their exact solutions (SPEC §7): body-force Poiseuille
+//! with halfway bounce-back walls, and Couette under a moving wall.
+
+mod common;
+
+use common::{relative_l2, run_to_steady, slope};
+use lbrmt::{Boundaries, Config, Forcing, Initial, Side, Simulation};
+use lbrmt_kernels::d2q9::viscosity;
+
+const NX: usize = 4;
+
+/// The parabola with the walls half a node outside the first and last nodes:
+/// u(y) = F/(2ρν) y (H − y) at y = j + ½, H = ny.
+fn parabola(ny: usize, force: f64, nu: f64) -> Vec<f64> {
+    let h = ny as f64;
+    (0..ny)
+        .map(|j| {
+            let y = j as f64 + 0.5;
+            force / (2.0 * nu) * y * (h - y)
+        })
+        .collect()
+}
+
+/// Relative L² error of the steady Poiseuille profile on an `ny`-node channel.
+fn poiseuille_error(ny: usize, tau: f64) -> f64 {
+    let nu = viscosity(tau);
+    let u_max = 0.01;
+    let force = 8.0 * nu * u_max / (ny * ny) as f64;
+    let exact = parabola(ny, force, nu);
+    // Start from the parabola (SPEC §7 allows it): only the wall slip has to settle.
+    let ux: Vec<f64> = (0..ny)
+        .flat_map(|j| std::iter::repeat_n(exact[j], NX))
+        .collect();
+    let mut config = Config::new(NX, ny, tau);
+    config.boundaries = Boundaries::channel();
+    config.forcing = Forcing::Uniform([force, 0.0]);
+    config.initial = Initial::Fields {
+        rho: vec![1.0; NX * ny],
+        ux,
+        uy: vec![0.0; NX * ny],
+    };
+    let mut sim = Simulation::new(config).unwrap();
+    run_to_steady(&mut sim, 1e-10, 2_000_000);
+    let profile: Vec<f64> = (0..ny).map(|j| sim.ux().at(NX / 2, j)).collect();
+    for (j, &u) in profile.iter().enumerate() {
+        for i in 0..NX {
+            assert_eq!(sim.ux().at(i, j), u, "the flow must not vary along x");
+        }
+    }
+    relative_l2(&profile, &exact)
+}
+
+fn check_poiseuille(tau: f64) {
+    let grids = [16, 32, 64];
+    let errors: Vec<f64> = grids.iter().map(|&ny| poiseuille_error(ny, tau)).collect();
+    eprintln!("Poiseuille τ = {tau}: ny {grids:?} → L² errors {errors:?}");
+    assert!(
+        errors[1] <= 2e-3,
+        "τ = {tau}: error {:.3e} at ny = 32 exceeds 0.2%",
+        errors[1]
+    );
+    let logs_n: Vec<f64> = grids.iter().map(|&n| (n as f64).ln()).collect();
+    let logs_e: Vec<f64> = errors.iter().map(|e| e.ln()).collect();
+    let order = -slope(&logs_n, &logs_e);
+    assert!(order >= 1.9, "τ = {tau}: observed order {order:.3} < 1.9");
+}
+
+#[test]
+fn poiseuille_tau_0_8_matches_the_parabola_at_second_order() {
+    check_poiseuille(0.8);
+}
+
+#[test]
+fn poiseuille_tau_1_0_matches_the_parabola_at_second_order() {
+    check_poiseuille(1.0);
+}
+
+#[test]
+fn couette_profile_is_linear_to_round_off() {
+    let (ny, tau, u_wall) = (32, 0.8, 0.01);
+    let exact: Vec<f64> = (0..ny)
+        .map(|j| u_wall * (j as f64 + 0.5) / ny as f64)
+        .collect();
+    let mut config = Config::new(NX, ny, tau);
+    config.boundaries = Boundaries {
+        top: Side::MovingWall { speed: u_wall },
+        ..Boundaries::channel()
+    };
+    config.initial = Initial::Fields {
+        rho: vec![1.0; NX * ny],
+        ux: (0..ny)
+            .flat_map(|j| std::iter::repeat_n(exact[j], NX))
+            .collect(),
+        uy: vec![0.0; NX * ny],
+    };
+    let mut sim = Simulation::new(config).unwrap();
+    run_to_steady(&mut sim, 1e-14, 2_000_000);
+    for (j, &u) in exact.iter().enumerate() {
+        for i in 0..NX {
+            let err = (sim.ux().at(i, j) - u).abs() / u_wall;
+            assert!(
+                err <= 1e-10,
+                "node ({i}, {j}): u = {:e}, exact {u:e}",
+                sim.ux().at(i, j),
+            );
+            assert!(sim.uy().at(i, j).abs() <= 1e-10 * u_wall);
+        }
+    }
+}

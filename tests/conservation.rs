@@ -1,0 +1,95 @@
+//! Mass and momentum bookkeeping of the LB step (SPEC §2, §7).
+
+mod common;
+
+use common::Rng;
+use lbrmt::{Boundaries, Config, Forcing, Initial, Simulation};
+
+fn random_flow(nx: usize, ny: usize, boundaries: Boundaries, seed: u64) -> Config {
+    let mut rng = Rng::new(seed);
+    let n = nx * ny;
+    let mut config = Config::new(nx, ny, 0.7);
+    config.boundaries = boundaries;
+    config.initial = Initial::Fields {
+        rho: rng.field(n, 0.01).iter().map(|d| 1.0 + d).collect(),
+        ux: rng.field(n, 0.05),
+        uy: rng.field(n, 0.05),
+    };
+    config
+}
+
+fn assert_mass_conserved(config: Config) {
+    let mut sim = Simulation::new(config).unwrap();
+    let m0 = sim.total_mass();
+    for _ in 0..10 {
+        sim.run(100);
+        let drift = (sim.total_mass() - m0).abs() / m0;
+        assert!(
+            drift <= 1e-12,
+            "relative mass drift {drift:e} at step {}",
+            sim.steps()
+        );
+    }
+}
+
+#[test]
+fn periodic_box_conserves_mass() {
+    assert_mass_conserved(random_flow(48, 40, Boundaries::periodic(), 1));
+}
+
+#[test]
+fn walled_channel_conserves_mass() {
+    assert_mass_conserved(random_flow(48, 40, Boundaries::channel(), 2));
+}
+
+#[test]
+fn closed_box_conserves_mass() {
+    let walls = Boundaries {
+        left: lbrmt::Side::Wall,
+        right: lbrmt::Side::Wall,
+        ..Boundaries::channel()
+    };
+    assert_mass_conserved(random_flow(37, 29, walls, 3));
+}
+
+/// Σ ρu gains Σ F every step: the Guo source adds F per node per step, whatever the flow.
+/// Checked on the accumulated gain, P(n) − P(0) = n ΣF, so that the round-off of one
+/// step's sums (≈ 1e-14 of Σρu) does not swamp a single step's gain.
+fn assert_momentum_gain(config: Config, total_force: [f64; 2]) {
+    let mut sim = Simulation::new(config).unwrap();
+    let start = sim.total_momentum();
+    for n in 1..=300 {
+        sim.step();
+        let now = sim.total_momentum();
+        for a in 0..2 {
+            let expected = n as f64 * total_force[a];
+            let gain = now[a] - start[a];
+            let err = (gain - expected).abs() / expected.abs();
+            assert!(
+                err <= 1e-12,
+                "axis {a} step {n}: gain {gain:e} vs n ΣF {expected:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn uniform_guo_force_adds_exactly_f_per_node_per_step() {
+    let (nx, ny, f) = (32, 24, [2e-5, -7e-6]);
+    let mut config = random_flow(nx, ny, Boundaries::periodic(), 4);
+    config.forcing = Forcing::Uniform(f);
+    let n = (nx * ny) as f64;
+    assert_momentum_gain(config, [f[0] * n, f[1] * n]);
+}
+
+#[test]
+fn per_node_guo_force_adds_its_sum_per_step() {
+    let (nx, ny) = (32, 24);
+    let mut rng = Rng::new(5);
+    let mut config = random_flow(nx, ny, Boundaries::periodic(), 6);
+    let fx: Vec<f64> = rng.field(nx * ny, 1e-5).iter().map(|v| v + 1e-5).collect();
+    let fy: Vec<f64> = rng.field(nx * ny, 1e-5).iter().map(|v| v - 2e-5).collect();
+    let total = [fx.iter().sum(), fy.iter().sum()];
+    config.forcing = Forcing::Field { fx, fy };
+    assert_momentum_gain(config, total);
+}
