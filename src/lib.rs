@@ -26,6 +26,11 @@ pub mod lattice;
 pub mod simulation;
 mod step;
 
+/// The README's examples are compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+mod readme {}
+
 pub use boundary::{Boundaries, Side};
 pub use config::{Config, Forcing, Initial};
 pub use error::{Error, Result};
