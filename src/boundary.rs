@@ -7,7 +7,7 @@
 //! node pulls are written; the rest of the halo keeps whatever it had.
 
 use crate::error::{Error, Result, finite};
-use crate::lattice::{Lattice, Shape};
+use crate::lattice::{HALO, Lattice, Shape};
 use lbrmt_kernels::d2q9::{CS2, CX, CY, OPP, Q, W};
 
 /// What lies beyond one side of the domain.
@@ -172,12 +172,19 @@ impl Edge {
 /// the walls (bottom and top, then left and right, so that a corner ghost belongs to the
 /// side wall, as SPEC §3 requires where a lid meets a side wall).
 pub fn fill_ghosts(lattice: &mut Lattice, boundaries: &Boundaries) {
+    if boundaries.periodic_x() {
+        let shape = lattice.shape();
+        copy_periodic_x(&mut lattice.current_mut(), shape);
+    }
+    fill_ghosts_but_periodic_x(lattice, boundaries);
+}
+
+/// The ghost fill for a step whose kernel already copied the periodic x ghosts of each
+/// row as it wrote the row ([`copy_periodic_x_row`]), on the core that owns the row.
+pub fn fill_ghosts_but_periodic_x(lattice: &mut Lattice, boundaries: &Boundaries) {
     let shape = lattice.shape();
     let (pops, rho) = lattice.current_mut_with_rho();
     let mut pops = pops;
-    if boundaries.periodic_x() {
-        copy_periodic_x(&mut pops, shape);
-    }
     if boundaries.periodic_y() {
         copy_periodic_y(&mut pops, shape);
     }
@@ -196,13 +203,20 @@ pub fn fill_ghosts(lattice: &mut Lattice, boundaries: &Boundaries) {
 }
 
 fn copy_periodic_x(pops: &mut [&mut [f64]; Q], s: Shape) {
-    let nx = s.nx as isize;
     for f in pops.iter_mut() {
         for j in 0..s.ny as isize {
-            f[s.idx(-1, j)] = f[s.idx(nx - 1, j)];
-            f[s.idx(nx, j)] = f[s.idx(0, j)];
+            let start = s.idx(-(HALO as isize), j);
+            copy_periodic_x_row(&mut f[start..start + s.stride], s.nx);
         }
     }
+}
+
+/// Periodic x ghosts of one padded row (starting at its first halo node): the ghost
+/// before the row takes its last node, the ghost after it its first.
+#[inline]
+pub fn copy_periodic_x_row(row: &mut [f64], nx: usize) {
+    row[HALO - 1] = row[HALO + nx - 1];
+    row[HALO + nx] = row[HALO];
 }
 
 /// Copies whole ghost rows, x halo included, so the corners come out right when x is

@@ -8,6 +8,9 @@ use lbrmt_kernels::Variant;
 /// already ≈ 200 GB; anything larger is a typo, not a simulation.
 pub const MAX_NODES: usize = 1 << 30;
 
+/// The most worker threads accepted.
+pub const MAX_THREADS: usize = 1024;
+
 /// The force density on the fluid.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Forcing {
@@ -63,8 +66,17 @@ pub struct Config {
     pub forcing: Forcing,
     /// The state at t = 0.
     pub initial: Initial,
-    /// Which kernel computes the step.
-    pub kernel: Variant,
+    /// Which kernel computes the step; `None` picks the fastest one that is correct for
+    /// this configuration (see [`crate::Simulation::kernel`]).
+    pub kernel: Option<Variant>,
+    /// Worker threads; `None` uses every core, but no more than the grid keeps busy
+    /// ([`crate::simulation::default_threads`]).
+    pub threads: Option<usize>,
+    /// Pin each worker thread to its own core.
+    pub pin_threads: bool,
+    /// Rows per tile; `None` sizes tiles for L2 from the row length
+    /// ([`crate::tiles::default_tile_height`]).
+    pub tile_height: Option<usize>,
 }
 
 impl Config {
@@ -82,7 +94,10 @@ impl Config {
                 rho: 1.0,
                 u: [0.0, 0.0],
             },
-            kernel: Variant::Reference,
+            kernel: None,
+            threads: None,
+            pin_threads: false,
+            tile_height: None,
         }
     }
 
@@ -105,6 +120,24 @@ impl Config {
             ));
         }
         check_tau("tau", self.tau)?;
+        if let Some(threads) = self.threads
+            && (threads == 0 || threads > MAX_THREADS)
+        {
+            return Err(Error::out_of_range(
+                "threads",
+                threads,
+                format!("must be between 1 and {MAX_THREADS}"),
+            ));
+        }
+        if let Some(height) = self.tile_height
+            && (height == 0 || height > self.ny)
+        {
+            return Err(Error::out_of_range(
+                "tile_height",
+                height,
+                format!("must be between 1 and ny = {}", self.ny),
+            ));
+        }
         if self.materials.len() > usize::from(u8::MAX) {
             return Err(Error::out_of_range(
                 "materials",

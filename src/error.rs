@@ -26,6 +26,9 @@ pub enum Error {
         /// Why they cannot go together.
         why: String,
     },
+    /// The worker threads could not be started.
+    #[error("{0}")]
+    Threads(String),
 }
 
 impl Error {

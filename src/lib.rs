@@ -18,6 +18,7 @@
 
 #![deny(missing_docs)]
 
+pub mod bench;
 pub mod boundary;
 pub mod config;
 pub mod error;
@@ -25,6 +26,8 @@ pub mod info;
 pub mod lattice;
 pub mod simulation;
 mod step;
+pub mod team;
+pub mod tiles;
 
 /// The README's examples are compiled and run as doctests.
 #[cfg(doctest)]
@@ -34,5 +37,5 @@ mod readme {}
 pub use boundary::{Boundaries, Side};
 pub use config::{Config, Forcing, Initial};
 pub use error::{Error, Result};
-pub use lbrmt_kernels::Variant;
+pub use lbrmt_kernels::{Specialisation, Variant};
 pub use simulation::{Grid, Simulation};

@@ -1,7 +1,11 @@
 //! The `lbrmt` command line.
 
 use clap::{Parser, Subcommand};
+use lbrmt::Variant;
+use lbrmt::bench::{self, Timing};
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Duration;
 
 #[derive(Parser)]
 #[command(
@@ -18,6 +22,30 @@ struct Cli {
 enum Command {
     /// Print the version, the vector features this build uses, the cores and the kernel variants.
     Info,
+    /// Measure the throughput of the kernel variants against the memory roofline.
+    Bench {
+        /// Variants to run, by name (default: all; see `lbrmt info`).
+        #[arg(long, value_delimiter = ',')]
+        kernels: Vec<String>,
+        /// Grid sizes, NXxNY.
+        #[arg(long, default_value = "300x100,1024x1024,4096x4096")]
+        sizes: String,
+        /// Thread counts.
+        #[arg(long, value_delimiter = ',', default_values_t = vec![1, 2])]
+        threads: Vec<usize>,
+        /// Write the results as a JSON array to this file.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Minimum seconds per timed repeat.
+        #[arg(long, default_value_t = 1.0)]
+        min_time: f64,
+        /// Timed repeats (the median is reported).
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+        /// Do not pin worker threads to cores.
+        #[arg(long)]
+        no_pin: bool,
+    },
     /// Run a case (not available yet: see the README's status section).
     Run {
         /// A preset name or a TOML case file.
@@ -27,17 +55,124 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
+    let result = match cli.command {
         Command::Info => {
             print!("{}", lbrmt::info::report());
-            ExitCode::SUCCESS
+            Ok(())
         }
-        Command::Run { case } => {
-            eprintln!(
-                "error: `lbrmt run {case}` is not available yet: cases, solids and outputs are still being built \
-                 (see the README's status section)"
-            );
+        Command::Bench {
+            kernels,
+            sizes,
+            threads,
+            json,
+            min_time,
+            repeats,
+            no_pin,
+        } => run_bench(&kernels, &sizes, &threads, json, min_time, repeats, !no_pin),
+        Command::Run { case } => Err(format!(
+            "`lbrmt run {case}` is not available yet: cases, solids and outputs are still being built \
+             (see the README's status section)"
+        )),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprintln!("error: {msg}");
             ExitCode::from(2)
         }
     }
+}
+
+fn run_bench(
+    kernels: &[String],
+    sizes: &str,
+    threads: &[usize],
+    json: Option<PathBuf>,
+    min_time: f64,
+    repeats: usize,
+    pin: bool,
+) -> Result<(), String> {
+    let variants: Vec<Variant> = if kernels.is_empty() {
+        Variant::all().to_vec()
+    } else {
+        kernels
+            .iter()
+            .map(|k| k.parse::<Variant>().map_err(|e| e.to_string()))
+            .collect::<Result<_, _>>()?
+    };
+    let sizes = bench::parse_sizes(sizes).map_err(|e| e.to_string())?;
+    if !(min_time.is_finite() && min_time > 0.0 && min_time <= 600.0) {
+        return Err(format!(
+            "--min-time = {min_time} is out of range: must be between 0 and 600 seconds"
+        ));
+    }
+    if let Some(&t) = threads
+        .iter()
+        .find(|&&t| t == 0 || t > lbrmt::config::MAX_THREADS)
+    {
+        return Err(format!(
+            "--threads = {t} is out of range: must be between 1 and {}",
+            lbrmt::config::MAX_THREADS
+        ));
+    }
+    let timing = Timing {
+        min_time: Duration::from_secs_f64(min_time),
+        repeats: repeats.max(1),
+        pin,
+    };
+    // Fail before measuring anything if the JSON file cannot be written.
+    if let Some(path) = &json {
+        std::fs::write(path, "[]\n").map_err(|e| format!("--json {}: {e}", path.display()))?;
+    }
+
+    println!("{}", lbrmt::info::report());
+    let mut rooflines = Vec::new();
+    for &t in threads {
+        let r = bench::roofline(t, timing).map_err(|e| e.to_string())?;
+        println!(
+            "roofline: stream-copy, {t} thread(s): {:.1} GB/s = {:.0} MLUPS at 144 B per node update",
+            r.gbps,
+            r.gbps * 1e3 / bench::BYTES_PER_UPDATE
+        );
+        rooflines.push(r);
+    }
+    println!();
+    println!(
+        "{:<24} {:>11} {:>7} {:>9} {:>8} {:>9}",
+        "variant", "size", "threads", "MLUPS", "GB/s", "roofline"
+    );
+    let mut rows = Vec::new();
+    for &(nx, ny) in &sizes {
+        for &v in &variants {
+            for (r, &t) in rooflines.iter().zip(threads) {
+                let m = bench::measure(v, nx, ny, t, r.gbps, timing).map_err(|e| e.to_string())?;
+                println!(
+                    "{:<24} {:>11} {:>7} {:>9.1} {:>8.1} {:>8.1}%",
+                    m.kernel,
+                    format!("{nx}x{ny}"),
+                    t,
+                    m.mlups,
+                    m.gbps,
+                    m.roofline_pct
+                );
+                rows.push(m);
+            }
+        }
+    }
+    if let Some(path) = json {
+        let mut all: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|m| serde_json::to_value(m).expect("plain data serialises"))
+            .collect();
+        all.extend(
+            rooflines
+                .iter()
+                .map(|r| serde_json::to_value(r).expect("plain data serialises")),
+        );
+        let text = serde_json::to_string_pretty(&all).expect("plain data serialises");
+        std::fs::write(&path, text + "\n")
+            .map_err(|e| format!("--json {}: {e}", path.display()))?;
+        println!("\nwrote {}", path.display());
+    }
+    Ok(())
 }

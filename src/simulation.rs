@@ -1,11 +1,21 @@
 //! `Simulation`: a validated configuration, its lattice, and the time loop.
 
-use crate::boundary::{Boundaries, fill_ghosts};
+use crate::boundary::{Boundaries, fill_ghosts, fill_ghosts_but_periodic_x};
 use crate::config::{Config, Forcing, Initial, check_field, check_labels};
-use crate::error::{Result, finite};
+use crate::error::{Error, Result, finite};
 use crate::lattice::{Field, Lattice, Shape};
-use crate::step::{Coefficients, initialise, reference_step};
-use lbrmt_kernels::Variant;
+use crate::step::{Coefficients, fused_step, initialise, reference_step};
+use crate::team::Team;
+use crate::tiles::{Tiling, Workers, default_tile_height};
+use lbrmt_kernels::fused::{Stores, Width};
+use lbrmt_kernels::{Specialisation, Variant};
+
+/// Grids whose two population buffers exceed this many bytes use streaming stores by
+/// default: beyond the caches they save the read for ownership, inside they cost.
+/// Measured on the 2-core VM with `lbrmt bench --sizes 512x512,768x768,1024x1024
+/// --kernels fused-f64x8/uniform,fused-f64x8-nt/uniform --threads 2` (MLUPS, cached / NT):
+/// 512² (38 MB) 316 / 192, 768² (85 MB) 286 / 201, 1024² (151 MB) 177 / 206.
+pub const STREAMING_THRESHOLD_BYTES: usize = 128 << 20;
 
 /// A read-only view of one per-node field over the interior nodes.
 #[derive(Clone, Copy, Debug)]
@@ -55,6 +65,20 @@ impl<'a> Grid<'a> {
     }
 }
 
+/// Fewest nodes per worker for an extra thread to pay for its synchronisation (a few
+/// microseconds per step): a 128 × 48 grid ran at 300 MLUPS on one thread and 323 on
+/// two (`cargo run --release --example step_probe 128 48 2 24`), so below about 4 096
+/// nodes a worker a second thread gains nothing and oversubscribes the machine when
+/// several simulations run at once.
+pub const MIN_NODES_PER_THREAD: usize = 4096;
+
+/// The default worker count: every core, but no more than the grid keeps busy.
+pub fn default_threads(nodes: usize) -> usize {
+    crate::info::cores()
+        .min(nodes / MIN_NODES_PER_THREAD)
+        .max(1)
+}
+
 /// Writes `value(n)` at every interior node, `n` counting row-major (`j * nx + i`).
 fn fill_interior<T>(data: &mut [T], shape: Shape, value: impl Fn(usize) -> T) {
     for j in 0..shape.ny {
@@ -65,12 +89,14 @@ fn fill_interior<T>(data: &mut [T], shape: Shape, value: impl Fn(usize) -> T) {
 }
 
 /// A running simulation.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct Simulation {
     lattice: Lattice,
     boundaries: Boundaries,
     coefficients: Coefficients,
-    kernel: Variant,
+    requested: Option<Variant>,
+    tiling: Tiling,
+    workers: std::sync::Arc<Workers>,
     steps: u64,
 }
 
@@ -95,20 +121,30 @@ impl Simulation {
         }
         let mut omega = vec![1.0 / config.tau];
         omega.extend(config.materials.iter().map(|tau| 1.0 / tau));
+        let threads = config
+            .threads
+            .unwrap_or_else(|| default_threads(config.nx * config.ny));
+        let height = config
+            .tile_height
+            .unwrap_or_else(|| default_tile_height(config.nx));
         let mut sim = Simulation {
             lattice,
             boundaries: config.boundaries,
             coefficients: Coefficients {
                 uniform_force: None,
+                uniform_omega: Some(omega[0]),
                 omega,
             },
-            kernel: config.kernel,
+            requested: config.kernel,
+            tiling: Tiling::new(height, config.ny),
+            workers: std::sync::Arc::new(Workers::new(threads, config.pin_threads)?),
             steps: 0,
         };
         sim.store_forcing(&config.forcing);
         if !config.labels.is_empty() {
             sim.store_labels(&config.labels);
         }
+        sim.check_kernel()?;
         initialise(&mut sim.lattice, &sim.coefficients);
         fill_ghosts(&mut sim.lattice, &sim.boundaries);
         Ok(sim)
@@ -143,7 +179,12 @@ impl Simulation {
                 check_field("force.y", fy, nodes, finite)?;
             }
         }
+        let before = self.coefficients.uniform_force;
         self.store_forcing(forcing);
+        if let Err(e) = self.check_kernel() {
+            self.coefficients.uniform_force = before;
+            return Err(e);
+        }
         Ok(())
     }
 
@@ -163,22 +204,71 @@ impl Simulation {
     fn store_labels(&mut self, labels: &[u8]) {
         let shape = self.lattice.shape();
         fill_interior(self.lattice.labels_mut(), shape, |n| labels[n]);
+        let first = labels.first().copied().unwrap_or(0);
+        self.coefficients.uniform_omega = labels
+            .iter()
+            .all(|&l| l == first)
+            .then(|| self.coefficients.omega[usize::from(first)]);
+    }
+
+    /// Refuses a named `/uniform` kernel when the force or τ varies per node.
+    fn check_kernel(&self) -> Result<()> {
+        match self.requested {
+            Some(v)
+                if v.specialisation() == Some(Specialisation::Uniform)
+                    && !self.coefficients.is_uniform() =>
+            {
+                Err(Error::Conflict {
+                    first: format!("kernel = {v}"),
+                    second: "a per-node force or material labels".into(),
+                    why: format!(
+                        "a /uniform kernel needs the same force and τ on every node: use {}",
+                        v.with_specialisation(Specialisation::Field)
+                    ),
+                })
+            }
+            _ => Ok(()),
+        }
     }
 
     /// Advances one time step.
     pub fn step(&mut self) {
-        match self.kernel {
-            Variant::Reference => reference_step(&mut self.lattice, &self.coefficients),
-        }
-        fill_ghosts(&mut self.lattice, &self.boundaries);
-        self.steps += 1;
+        self.run(1);
     }
 
     /// Advances `n` time steps.
     pub fn run(&mut self, n: u64) {
-        for _ in 0..n {
-            self.step();
+        let workers = std::sync::Arc::clone(&self.workers);
+        workers.with_team(|team| {
+            for _ in 0..n {
+                self.advance(team);
+            }
+        });
+    }
+
+    fn advance(&mut self, team: &Team) {
+        match self.kernel() {
+            Variant::Reference => {
+                reference_step(&mut self.lattice, &self.coefficients);
+                fill_ghosts(&mut self.lattice, &self.boundaries);
+            }
+            Variant::Fused {
+                width,
+                stores,
+                specialisation,
+            } => fused_step(
+                &mut self.lattice,
+                &self.tiling,
+                team,
+                (width, stores, specialisation),
+                &self.coefficients,
+                self.boundaries.periodic_x(),
+            ),
         }
+        if self.kernel() != Variant::Reference {
+            fill_ghosts_but_periodic_x(&mut self.lattice, &self.boundaries);
+        }
+        self.steps += 1;
     }
 
     /// Steps taken since t = 0.
@@ -196,9 +286,39 @@ impl Simulation {
         self.lattice.shape().ny
     }
 
-    /// The kernel variant computing the steps.
+    /// The kernel variant computing the steps: the one named in the configuration, or
+    /// else the fastest correct one: eight lanes, `/uniform` when force and τ are the
+    /// same on every node, streaming stores when the populations far exceed the caches.
     pub fn kernel(&self) -> Variant {
-        self.kernel
+        self.requested.unwrap_or_else(|| {
+            let shape = self.lattice.shape();
+            let bytes = 2 * lbrmt_kernels::d2q9::Q * 8 * shape.nx * shape.ny;
+            let streaming =
+                bytes > STREAMING_THRESHOLD_BYTES && lbrmt_kernels::fused::STREAMING_AVAILABLE;
+            Variant::Fused {
+                width: Width::X8,
+                stores: if streaming {
+                    Stores::Streaming
+                } else {
+                    Stores::Cached
+                },
+                specialisation: if self.coefficients.is_uniform() {
+                    Specialisation::Uniform
+                } else {
+                    Specialisation::Field
+                },
+            }
+        })
+    }
+
+    /// Worker threads.
+    pub fn threads(&self) -> usize {
+        self.workers.threads()
+    }
+
+    /// Rows per tile.
+    pub fn tile_height(&self) -> usize {
+        self.tiling.height()
     }
 
     fn grid(&self, field: Field) -> Grid<'_> {

@@ -1,8 +1,13 @@
 //! One LB time step with the scalar reference passes (SPEC §2), in SPEC order: stream the
 //! whole grid, then moments, then equilibrium and collision, each as its own sweep.
 
+use crate::boundary::copy_periodic_x_row;
 use crate::lattice::{Lattice, Shape};
+use crate::team::Team;
+use crate::tiles::{Tiling, for_each_tile};
+use lbrmt_kernels::Specialisation;
 use lbrmt_kernels::d2q9::{CX, CY, Q};
+use lbrmt_kernels::fused::{self, Row, Stores, Width};
 use lbrmt_kernels::reference::{self, Force, Relaxation};
 use std::ops::Range;
 
@@ -11,8 +16,10 @@ use std::ops::Range;
 pub(crate) struct Coefficients {
     /// `Some` when the force is the same everywhere; otherwise the lattice's Fx, Fy.
     pub uniform_force: Option<[f64; 2]>,
-    /// ω for each material label; a single entry means uniform relaxation.
+    /// ω for each material label.
     pub omega: Vec<f64>,
+    /// `Some(ω)` when every node carries the same label.
+    pub uniform_omega: Option<f64>,
 }
 
 impl Coefficients {
@@ -27,13 +34,22 @@ impl Coefficients {
     }
 
     fn relaxation<'a>(&'a self, labels: &'a [u8], row: Range<usize>) -> Relaxation<'a> {
-        match self.omega.as_slice() {
-            [omega] => Relaxation::Uniform(*omega),
-            table => Relaxation::ByLabel {
-                labels: &labels[row],
-                omega: table,
-            },
+        match self.uniform_omega {
+            Some(omega) => Relaxation::Uniform(omega),
+            None => self.relaxation_by_label(labels, row),
         }
+    }
+
+    fn relaxation_by_label<'a>(&'a self, labels: &'a [u8], row: Range<usize>) -> Relaxation<'a> {
+        Relaxation::ByLabel {
+            labels: &labels[row],
+            omega: &self.omega,
+        }
+    }
+
+    /// Whether a `/uniform` kernel computes this step correctly.
+    pub fn is_uniform(&self) -> bool {
+        self.uniform_force.is_some() && self.uniform_omega.is_some()
     }
 }
 
@@ -134,5 +150,60 @@ pub(crate) fn initialise(lattice: &mut Lattice, coefficients: &Coefficients) {
         v.labels,
         coefficients,
     );
+    lattice.swap();
+}
+
+/// One step with a fused kernel over the tiles: pull, collide and write in one pass per
+/// row, the workers each taking their run of tiles; the other buffer becomes current.
+pub(crate) fn fused_step(
+    lattice: &mut Lattice,
+    tiling: &Tiling,
+    team: &Team,
+    (width, stores, specialisation): (Width, Stores, Specialisation),
+    coefficients: &Coefficients,
+    periodic_x: bool,
+) {
+    let view = lattice.step_view();
+    for_each_tile(view, tiling, team, |shared, mut tile| {
+        let shape = shared.shape;
+        for j in tile.rows.clone() {
+            let global = shape.row(j as isize);
+            let local = tile.local_row(shape, j);
+            let src: [&[f64]; Q] = std::array::from_fn(|q| {
+                let start = shape.idx(-CX[q] as isize, j as isize - CY[q] as isize);
+                &shared.src[q][start..start + shape.nx]
+            });
+            let (force, relaxation) = match specialisation {
+                Specialisation::Uniform => (
+                    coefficients.force(shared.fx, shared.fy, global.clone()),
+                    coefficients.relaxation(shared.labels, global),
+                ),
+                Specialisation::Field => (
+                    Force::Field {
+                        fx: &shared.fx[global.clone()],
+                        fy: &shared.fy[global.clone()],
+                    },
+                    coefficients.relaxation_by_label(shared.labels, global),
+                ),
+            };
+            let row = Row {
+                src,
+                dst: rows_mut(&mut tile.dst, local.clone()),
+                rho: &mut tile.rho[local.clone()],
+                ux: &mut tile.ux[local.clone()],
+                uy: &mut tile.uy[local.clone()],
+            };
+            fused::fused_row(width, stores, row, force, relaxation);
+            if periodic_x {
+                let start = local.start - crate::lattice::HALO;
+                for f in tile.dst.iter_mut() {
+                    copy_periodic_x_row(&mut f[start..start + shape.stride], shape.nx);
+                }
+            }
+        }
+        if stores == Stores::Streaming {
+            fused::store_fence();
+        }
+    });
     lattice.swap();
 }

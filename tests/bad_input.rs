@@ -108,3 +108,31 @@ fn labels_beyond_the_material_table_are_refused() {
     );
     sim.set_labels(&[0, 1, 1, 0]).unwrap();
 }
+
+#[test]
+fn thread_counts_and_tile_heights_out_of_range_are_refused() {
+    let mut config = Config::new(8, 8, 0.8);
+    config.threads = Some(0);
+    refused(config, &["threads = 0", "between 1 and"]);
+    let mut config = Config::new(8, 8, 0.8);
+    config.tile_height = Some(9);
+    refused(config, &["tile_height = 9", "ny = 8"]);
+    let mut config = Config::new(8, 8, 0.8);
+    config.tile_height = Some(0);
+    refused(config, &["tile_height = 0"]);
+}
+
+#[test]
+fn bench_sizes_are_parsed_or_refused_by_name() {
+    assert_eq!(
+        lbrmt::bench::parse_sizes("300x100,4X2").unwrap(),
+        vec![(300, 100), (4, 2)]
+    );
+    for bad in ["300", "0x5", "ax3", "3x", ""] {
+        let msg = lbrmt::bench::parse_sizes(bad).unwrap_err().to_string();
+        assert!(
+            msg.contains("--sizes") && msg.contains("NXxNY"),
+            "{bad:?}: {msg}"
+        );
+    }
+}

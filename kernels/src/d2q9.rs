@@ -35,12 +35,16 @@ pub fn viscosity(tau: f64) -> f64 {
 }
 
 /// Equilibrium population `q` for density `rho` and velocity (`ux`, `uy`):
-/// `w ρ [1 + 3 c·u + 4.5 (c·u)² − 1.5 u²]`.
+/// `w ρ [(1 − 1.5 u²) + 4.5 (c·u)² + 3 c·u]`.
+///
+/// The terms are summed from the part that is even in c to the odd one: the even part
+/// is then the same for q and its opposite, and the fused kernels, which share it
+/// between the two, round it exactly as this does.
 #[inline]
 pub fn equilibrium(q: usize, rho: f64, ux: f64, uy: f64) -> f64 {
     let cu = f64::from(CX[q]) * ux + f64::from(CY[q]) * uy;
     let uu = ux * ux + uy * uy;
-    W[q] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * uu)
+    W[q] * rho * ((1.0 - 1.5 * uu) + 4.5 * cu * cu + 3.0 * cu)
 }
 
 /// Guo source term `q` for relaxation rate `omega`, velocity `u` and force density `F`:

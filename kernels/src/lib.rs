@@ -4,8 +4,11 @@
 
 #![deny(missing_docs)]
 
+pub mod agreement;
 pub mod d2q9;
+pub mod fused;
+pub mod lanes;
 pub mod reference;
 pub mod variant;
 
-pub use variant::Variant;
+pub use variant::{Specialisation, Variant};

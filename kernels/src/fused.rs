@@ -1,0 +1,345 @@
+//! Fused pull stream → moments (half force) → equilibrium → Guo source → BGK collision →
+//! write, for one row of nodes, writing ρ and u as it goes (SPEC §2).
+//!
+//! The collision is written per pair of opposite velocities (q, q̄): the equilibrium and
+//! the Guo source split into a part that is even in c and one that is odd, so each pair
+//! costs one even and one odd term instead of two full expressions. Mathematically it is
+//! the reference's `f − ω(f − f^eq) + S`; the rounding differs by a few ulps, which the
+//! agreement tests bound (SPEC §8).
+
+use crate::d2q9::Q;
+use crate::lanes::Lanes;
+use crate::reference::{Force, Relaxation};
+
+/// Vector width of a fused kernel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Width {
+    /// One node at a time, plain `f64`.
+    Scalar,
+    /// Four nodes at a time (`wide::f64x4`).
+    X4,
+    /// Eight nodes at a time (`wide::f64x8`).
+    X8,
+}
+
+/// How populations are written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Stores {
+    /// Ordinary stores (the line is read for ownership first).
+    Cached,
+    /// Non-temporal stores of whole 64-byte lines, bypassing the caches and the read
+    /// for ownership: for grids much larger than the last-level cache. The caller issues
+    /// [`store_fence`] before another thread reads what was written.
+    Streaming,
+}
+
+/// One row of work: the nine source rows already shifted by `−c_q` (pull), the nine
+/// destination rows, and the row's ρ, uₓ, u_y, all of the row's length `n`.
+pub struct Row<'a> {
+    /// Source row of each population, starting at node `(i₀ − c_qx, j − c_qy)`.
+    pub src: [&'a [f64]; Q],
+    /// Destination row of each population.
+    pub dst: [&'a mut [f64]; Q],
+    /// Density, written.
+    pub rho: &'a mut [f64],
+    /// Velocity x, written.
+    pub ux: &'a mut [f64],
+    /// Velocity y, written.
+    pub uy: &'a mut [f64],
+}
+
+/// Whether streaming stores are available in this build.
+pub const STREAMING_AVAILABLE: bool = cfg!(all(target_arch = "x86_64", target_feature = "avx"));
+
+/// Runs the fused step on one row.
+///
+/// # Panics
+/// If the slices are shorter than the destination row, or, for streaming stores, if the
+/// destination rows are not 64-byte aligned (the lattice guarantees both).
+pub fn fused_row(
+    width: Width,
+    stores: Stores,
+    row: Row<'_>,
+    force: Force<'_>,
+    relaxation: Relaxation<'_>,
+) {
+    match (force, relaxation) {
+        (Force::Uniform { fx, fy }, Relaxation::Uniform(omega)) => by_width(
+            width,
+            stores,
+            row,
+            &UniformForce(fx, fy),
+            &UniformOmega(omega),
+        ),
+        (Force::Uniform { fx, fy }, Relaxation::ByLabel { labels, omega }) => by_width(
+            width,
+            stores,
+            row,
+            &UniformForce(fx, fy),
+            &LabelOmega { labels, omega },
+        ),
+        (Force::Field { fx, fy }, Relaxation::Uniform(omega)) => by_width(
+            width,
+            stores,
+            row,
+            &FieldForce(fx, fy),
+            &UniformOmega(omega),
+        ),
+        (Force::Field { fx, fy }, Relaxation::ByLabel { labels, omega }) => by_width(
+            width,
+            stores,
+            row,
+            &FieldForce(fx, fy),
+            &LabelOmega { labels, omega },
+        ),
+    }
+}
+
+/// Copies `src` into `dst` (equal lengths, `dst` 64-byte aligned) with streaming stores
+/// and fences: the memory-bandwidth yardstick of `lbrmt bench`.
+pub fn stream_copy(src: &[f64], dst: &mut [f64]) {
+    use wide::f64x8;
+    let n = dst.len();
+    let src = &src[..n];
+    let main = n - n % 8;
+    for k in (0..main).step_by(8) {
+        stream_store(<f64x8 as Lanes>::load(src, k), dst, k);
+    }
+    dst[main..].copy_from_slice(&src[main..]);
+    store_fence();
+}
+
+/// Makes this thread's streaming stores visible before others read them.
+#[inline]
+pub fn store_fence() {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: `sfence` has no preconditions; SSE is part of the x86_64 baseline.
+        unsafe { std::arch::x86_64::_mm_sfence() }
+    }
+}
+
+fn by_width<F: ForceAt, R: OmegaAt>(
+    width: Width,
+    stores: Stores,
+    row: Row<'_>,
+    force: &F,
+    relax: &R,
+) {
+    use wide::{f64x4, f64x8};
+    match (width, stores) {
+        (Width::Scalar, _) => run_row::<f64, _, _>(row, force, relax, <f64 as Lanes>::store),
+        (Width::X4, _) => run_row::<f64x4, _, _>(row, force, relax, <f64x4 as Lanes>::store),
+        (Width::X8, Stores::Cached) => {
+            run_row::<f64x8, _, _>(row, force, relax, <f64x8 as Lanes>::store)
+        }
+        (Width::X8, Stores::Streaming) => run_row::<f64x8, _, _>(row, force, relax, stream_store),
+    }
+}
+
+/// A 64-byte non-temporal store of eight lanes.
+#[inline(always)]
+fn stream_store(v: wide::f64x8, d: &mut [f64], k: usize) {
+    let line: &mut [f64; 8] = (&mut d[k..k + 8]).try_into().expect("a full line");
+    assert!(
+        (line.as_ptr() as usize).is_multiple_of(64),
+        "streaming stores need 64-byte aligned rows"
+    );
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    {
+        use std::arch::x86_64::{__m512d, _mm512_stream_pd};
+        // SAFETY: `line` is a live, exclusively borrowed run of 8 doubles (64 bytes),
+        // 64-byte aligned as asserted above; avx512f is enabled for this build (cfg).
+        unsafe { _mm512_stream_pd(line.as_mut_ptr(), __m512d::from(v)) }
+    }
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx",
+        not(target_feature = "avx512f")
+    ))]
+    {
+        use std::arch::x86_64::{__m256d, _mm256_stream_pd};
+        let [lo, hi]: [wide::f64x4; 2] = halves(v);
+        // SAFETY: both halves lie inside `line` (8 doubles, 64-byte aligned, asserted
+        // above), so each 32-byte store is in bounds and 32-byte aligned; avx is
+        // enabled for this build (cfg).
+        unsafe {
+            _mm256_stream_pd(line.as_mut_ptr(), __m256d::from(lo));
+            _mm256_stream_pd(line.as_mut_ptr().add(4), __m256d::from(hi));
+        }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+    {
+        line.copy_from_slice(v.as_array());
+    }
+}
+
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx",
+    not(target_feature = "avx512f")
+))]
+#[inline(always)]
+fn halves(v: wide::f64x8) -> [wide::f64x4; 2] {
+    let a = v.to_array();
+    [
+        wide::f64x4::new([a[0], a[1], a[2], a[3]]),
+        wide::f64x4::new([a[4], a[5], a[6], a[7]]),
+    ]
+}
+
+/// The force on a pack of nodes.
+trait ForceAt {
+    fn at<V: Lanes>(&self, k: usize) -> (V, V);
+}
+
+struct UniformForce(f64, f64);
+
+impl ForceAt for UniformForce {
+    #[inline(always)]
+    fn at<V: Lanes>(&self, _: usize) -> (V, V) {
+        (V::splat(self.0), V::splat(self.1))
+    }
+}
+
+struct FieldForce<'a>(&'a [f64], &'a [f64]);
+
+impl ForceAt for FieldForce<'_> {
+    #[inline(always)]
+    fn at<V: Lanes>(&self, k: usize) -> (V, V) {
+        (V::load(self.0, k), V::load(self.1, k))
+    }
+}
+
+/// The relaxation rate of a pack of nodes.
+trait OmegaAt {
+    fn at<V: Lanes>(&self, k: usize) -> V;
+}
+
+struct UniformOmega(f64);
+
+impl OmegaAt for UniformOmega {
+    #[inline(always)]
+    fn at<V: Lanes>(&self, _: usize) -> V {
+        V::splat(self.0)
+    }
+}
+
+struct LabelOmega<'a> {
+    labels: &'a [u8],
+    omega: &'a [f64],
+}
+
+impl OmegaAt for LabelOmega<'_> {
+    #[inline(always)]
+    fn at<V: Lanes>(&self, k: usize) -> V {
+        let labels = &self.labels[k..k + V::WIDTH];
+        V::from_fn(|l| self.omega[usize::from(labels[l])])
+    }
+}
+
+#[inline(always)]
+fn run_row<V: Lanes, F: ForceAt, R: OmegaAt>(
+    row: Row<'_>,
+    force: &F,
+    relax: &R,
+    store: impl Fn(V, &mut [f64], usize),
+) {
+    let n = row.rho.len();
+    let Row {
+        src,
+        mut dst,
+        rho,
+        ux,
+        uy,
+    } = row;
+    let src: [&[f64]; Q] = src.map(|s| &s[..n]);
+    let main = n - n % V::WIDTH;
+    let mut k = 0;
+    while k < main {
+        node_pack::<V, F, R>(&src, &mut dst, (rho, ux, uy), k, force, relax, &store);
+        k += V::WIDTH;
+    }
+    while k < n {
+        node_pack::<f64, F, R>(
+            &src,
+            &mut dst,
+            (rho, ux, uy),
+            k,
+            force,
+            relax,
+            &<f64 as Lanes>::store,
+        );
+        k += 1;
+    }
+}
+
+const W0: f64 = 4.0 / 9.0;
+const W1: f64 = 1.0 / 9.0;
+const W2: f64 = 1.0 / 36.0;
+
+/// The fused update of the `V::WIDTH` nodes starting at `k`.
+///
+/// Per pair of opposite velocities (q, q̄), with E = (1 − 1.5u²) + 4.5(c·u)² the part of
+/// the equilibrium bracket that is even in c (summed as the reference sums it, so both
+/// round it alike) and b = 1 − ω/2:
+///
+/// ```text
+/// d  = w ρ (E ± 3 c·u) − f          one FMA: f^eq − f, rounded once
+/// f̂  = f + ω d + S,   S = b w (9 (c·u)(c·F) − 3 u·F) ± 3 b w c·F
+/// ```
+///
+/// The collision keeps the reference's form f − ω(f − f^eq): regrouped as
+/// (1 − ω) f + ω f^eq it would lose up to an ulp more at small τ, where ω ≈ 2 amplifies
+/// the rounding of each product. The source, ≈ 1e-6 of f, is free to be regrouped.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn node_pack<V: Lanes, F: ForceAt, R: OmegaAt>(
+    src: &[&[f64]; Q],
+    dst: &mut [&mut [f64]; Q],
+    (rho_out, ux_out, uy_out): (&mut [f64], &mut [f64], &mut [f64]),
+    k: usize,
+    force: &F,
+    relax: &R,
+    store: &impl Fn(V, &mut [f64], usize),
+) {
+    let f: [V; Q] = std::array::from_fn(|q| V::load(src[q], k));
+    let rho = f[0] + f[1] + f[2] + f[3] + f[4] + f[5] + f[6] + f[7] + f[8];
+    let mx = f[1] - f[3] + f[5] - f[6] - f[7] + f[8];
+    let my = f[2] - f[4] + f[5] + f[6] - f[7] - f[8];
+    let (fx, fy) = force.at::<V>(k);
+    let half = V::splat(0.5);
+    let ux = (mx + half * fx) / rho;
+    let uy = (my + half * fy) / rho;
+    rho.store(rho_out, k);
+    ux.store(ux_out, k);
+    uy.store(uy_out, k);
+
+    let omega = relax.at::<V>(k);
+    let one = V::splat(1.0);
+    let base = one - V::splat(1.5) * ux.mul_add(ux, uy * uy);
+    let b = one - half * omega;
+    let uf3 = V::splat(3.0) * ux.mul_add(fx, uy * fy);
+    let relax_to = |fq: V, wr: V, bracket: V, s: V| omega.mul_add(wr.mul_add(bracket, -fq), fq) + s;
+
+    let s0 = (V::splat(W0) * b) * -uf3;
+    store(relax_to(f[0], V::splat(W0) * rho, base, s0), dst[0], k);
+
+    let pair = |w: f64, cu: V, cf: V, q: usize, qbar: usize, dst: &mut [&mut [f64]; Q]| {
+        let (wr, wb) = (V::splat(w) * rho, V::splat(w) * b);
+        let even = base + V::splat(4.5) * cu * cu;
+        let odd = V::splat(3.0) * cu;
+        let s_even = wb * cu.mul_add(V::splat(9.0) * cf, -uf3);
+        let s_odd = V::splat(3.0) * wb * cf;
+        store(relax_to(f[q], wr, even + odd, s_even + s_odd), dst[q], k);
+        store(
+            relax_to(f[qbar], wr, even - odd, s_even - s_odd),
+            dst[qbar],
+            k,
+        );
+    };
+    pair(W1, ux, fx, 1, 3, dst);
+    pair(W1, uy, fy, 2, 4, dst);
+    pair(W2, ux + uy, fx + fy, 5, 7, dst);
+    pair(W2, uy - ux, fy - fx, 6, 8, dst);
+}

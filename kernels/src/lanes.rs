@@ -1,0 +1,100 @@
+//! One interface over a plain `f64` and the `wide` vectors, so the fused kernel is written
+//! once and its scalar remainder runs exactly the arithmetic of its vector lanes.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+use wide::{f64x4, f64x8};
+
+/// A pack of `WIDTH` doubles processed together.
+pub trait Lanes:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// Doubles per pack.
+    const WIDTH: usize;
+    /// Every lane `x`.
+    fn splat(x: f64) -> Self;
+    /// Lanes `s[k..k + WIDTH]`.
+    fn load(s: &[f64], k: usize) -> Self;
+    /// Writes the lanes to `d[k..k + WIDTH]`.
+    fn store(self, d: &mut [f64], k: usize);
+    /// `self * a + b`, fused where the target has FMA.
+    fn mul_add(self, a: Self, b: Self) -> Self;
+    /// Lane `i` from `f(i)` for each lane (for per-node table look-ups).
+    fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
+}
+
+impl Lanes for f64 {
+    const WIDTH: usize = 1;
+
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+
+    #[inline(always)]
+    fn load(s: &[f64], k: usize) -> Self {
+        s[k]
+    }
+
+    #[inline(always)]
+    fn store(self, d: &mut [f64], k: usize) {
+        d[k] = self;
+    }
+
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        // Without hardware FMA, `f64::mul_add` is a slow library call; a rounding more
+        // is the better trade there, and it matches what `wide` does in the lanes.
+        if cfg!(target_feature = "fma") {
+            f64::mul_add(self, a, b)
+        } else {
+            self * a + b
+        }
+    }
+
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        f(0)
+    }
+}
+
+macro_rules! wide_lanes {
+    ($t:ty, $n:expr) => {
+        impl Lanes for $t {
+            const WIDTH: usize = $n;
+
+            #[inline(always)]
+            fn splat(x: f64) -> Self {
+                <$t>::splat(x)
+            }
+
+            #[inline(always)]
+            fn load(s: &[f64], k: usize) -> Self {
+                let chunk: &[f64; $n] = s[k..k + $n].try_into().expect("a full pack");
+                <$t>::new(*chunk)
+            }
+
+            #[inline(always)]
+            fn store(self, d: &mut [f64], k: usize) {
+                d[k..k + $n].copy_from_slice(self.as_array());
+            }
+
+            #[inline(always)]
+            fn mul_add(self, a: Self, b: Self) -> Self {
+                <$t>::mul_add(self, a, b)
+            }
+
+            #[inline(always)]
+            fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
+                <$t>::new(std::array::from_fn(f))
+            }
+        }
+    };
+}
+
+wide_lanes!(f64x4, 4);
+wide_lanes!(f64x8, 8);

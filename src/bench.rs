@@ -1,0 +1,206 @@
+//! Throughput and roofline measurement behind `lbrmt bench`.
+//!
+//! The roofline is what the memory system can move: a copy with non-temporal stores
+//! (no read for ownership), so every byte counted is a byte that crossed the memory bus.
+//! An LB node update moves 144 B of populations (9 doubles read, 9 written), so the
+//! roofline in MLUPS is that bandwidth / 144 B.
+
+use crate::boundary::Boundaries;
+use crate::config::{Config, Forcing};
+use crate::error::{Error, Result};
+use crate::simulation::Simulation;
+use crate::tiles::Workers;
+use lbrmt_kernels::{Specialisation, Variant};
+use serde::Serialize;
+use std::time::{Duration, Instant};
+
+/// Population bytes moved per node update: 9 doubles read and 9 written.
+pub const BYTES_PER_UPDATE: f64 = 144.0;
+
+/// Bytes the roofline copy reads (and writes again): 1 GiB.
+pub const COPY_BYTES: usize = 1 << 30;
+
+/// One measured row of the table.
+#[derive(Clone, Debug, Serialize)]
+pub struct Measurement {
+    /// The variant's full name.
+    pub kernel: String,
+    /// Nodes along x.
+    pub nx: usize,
+    /// Nodes along y.
+    pub ny: usize,
+    /// Worker threads.
+    pub threads: usize,
+    /// Million lattice-node updates per second (median of the repeats).
+    pub mlups: f64,
+    /// Population traffic in GB/s (`mlups × 144 B`).
+    pub gbps: f64,
+    /// Percentage of the measured streaming-store roofline.
+    pub roofline_pct: f64,
+}
+
+/// The roofline copy's result for one thread count.
+#[derive(Clone, Debug, Serialize)]
+pub struct Roofline {
+    /// Always `stream-copy`.
+    pub kernel: &'static str,
+    /// Worker threads.
+    pub threads: usize,
+    /// Bytes read plus bytes written per second, in GB/s.
+    pub gbps: f64,
+}
+
+/// How long and how often to measure.
+#[derive(Clone, Copy, Debug)]
+pub struct Timing {
+    /// Minimum duration of one timed repeat.
+    pub min_time: Duration,
+    /// Timed repeats; the median is reported.
+    pub repeats: usize,
+    /// Pin worker threads to cores.
+    pub pin: bool,
+}
+
+impl Default for Timing {
+    fn default() -> Self {
+        Timing {
+            min_time: Duration::from_secs(1),
+            repeats: 3,
+            pin: true,
+        }
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Measures the streaming-store copy bandwidth over [`COPY_BYTES`] with `threads`.
+pub fn roofline(threads: usize, timing: Timing) -> Result<Roofline> {
+    let workers = Workers::new(threads, timing.pin)?;
+    let n = COPY_BYTES / 8;
+    let src = aligned_vec::AVec::<f64, aligned_vec::ConstAlign<64>>::from_iter(
+        64,
+        (0..n).map(|k| k as f64),
+    );
+    let mut dst = aligned_vec::AVec::<f64, aligned_vec::ConstAlign<64>>::from_iter(
+        64,
+        std::iter::repeat_n(0.0, n),
+    );
+    let mut copy = || {
+        let start = Instant::now();
+        workers.copy_streaming(&src, &mut dst);
+        start.elapsed().as_secs_f64()
+    };
+    copy(); // first touch of the destination pages
+    let times: Vec<f64> = (0..timing.repeats.max(1)).map(|_| copy()).collect();
+    if dst[n - 1] != src[n - 1] {
+        return Err(Error::Threads("the roofline copy did not copy".into()));
+    }
+    Ok(Roofline {
+        kernel: "stream-copy",
+        threads,
+        gbps: 2.0 * COPY_BYTES as f64 / median(times) / 1e9,
+    })
+}
+
+/// The benchmark case for a variant: a periodic box driven by a small body force, given
+/// per node for `/field` variants (so they read the force and label arrays).
+pub fn bench_config(kernel: Variant, nx: usize, ny: usize, threads: usize, pin: bool) -> Config {
+    let mut config = Config::new(nx, ny, 0.8);
+    config.boundaries = Boundaries::periodic();
+    config.forcing = Forcing::Uniform([1e-7, 0.0]);
+    if kernel.specialisation() == Some(Specialisation::Field) {
+        config.forcing = Forcing::Field {
+            fx: vec![1e-7; nx * ny],
+            fy: vec![0.0; nx * ny],
+        };
+        config.materials = vec![0.9];
+    }
+    config.kernel = Some(kernel);
+    config.threads = Some(threads);
+    config.pin_threads = pin;
+    config
+}
+
+/// Times `sim.step()` and returns the median MLUPS over the repeats.
+pub fn time_steps(sim: &mut Simulation, timing: Timing) -> f64 {
+    let nodes = (sim.nx() * sim.ny()) as f64;
+    // Warm up for a tenth of the timed duration, and learn the step rate.
+    let warm = Instant::now();
+    let mut warm_steps = 0u64;
+    let mut batch = 1;
+    while warm.elapsed() < timing.min_time / 10 || warm_steps < 2 {
+        sim.run(batch);
+        warm_steps += batch;
+        batch *= 2;
+    }
+    let per_step = warm.elapsed().as_secs_f64() / warm_steps as f64;
+    let steps = ((timing.min_time.as_secs_f64() / per_step).ceil() as u64).max(1);
+    let rates = (0..timing.repeats.max(1))
+        .map(|_| {
+            let start = Instant::now();
+            let mut done = 0;
+            while done < steps || start.elapsed() < timing.min_time {
+                let batch = (steps - done.min(steps)).max(1);
+                sim.run(batch);
+                done += batch;
+            }
+            nodes * done as f64 / start.elapsed().as_secs_f64() / 1e6
+        })
+        .collect();
+    median(rates)
+}
+
+/// Measures one variant at one size and thread count.
+pub fn measure(
+    kernel: Variant,
+    nx: usize,
+    ny: usize,
+    threads: usize,
+    roofline_gbps: f64,
+    timing: Timing,
+) -> Result<Measurement> {
+    let mut sim = Simulation::new(bench_config(kernel, nx, ny, threads, timing.pin))?;
+    let mlups = time_steps(&mut sim, timing);
+    let roofline_mlups = roofline_gbps * 1e9 / BYTES_PER_UPDATE / 1e6;
+    Ok(Measurement {
+        kernel: kernel.name(),
+        nx,
+        ny,
+        threads,
+        mlups,
+        gbps: mlups * BYTES_PER_UPDATE / 1e3,
+        roofline_pct: 100.0 * mlups / roofline_mlups,
+    })
+}
+
+/// Parses `300x100,1024x1024` into sizes.
+pub fn parse_sizes(s: &str) -> Result<Vec<(usize, usize)>> {
+    s.split(',')
+        .map(|part| {
+            let bad = || {
+                Error::out_of_range(
+                    "--sizes",
+                    part,
+                    "each size must be NXxNY with both at least 1, e.g. 300x100",
+                )
+            };
+            let (a, b) = part.trim().split_once(['x', 'X']).ok_or_else(bad)?;
+            let (nx, ny) = (
+                a.parse::<usize>().map_err(|_| bad())?,
+                b.parse::<usize>().map_err(|_| bad())?,
+            );
+            if nx == 0 || ny == 0 {
+                return Err(bad());
+            }
+            Ok((nx, ny))
+        })
+        .collect()
+}

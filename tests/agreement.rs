@@ -1,0 +1,155 @@
+//! Every fused variant against the scalar reference (SPEC §8): within 4 ulps after one
+//! step from the same state, within 1e-12 relative after 1 000 steps, over periodic,
+//! walled and moving-wall domains, tile heights that do and do not divide ny, row
+//! lengths that are and are not multiples of 8, and 1 and 2 threads; and bit-identical
+//! results for 1 and 2 threads.
+
+mod common;
+
+use common::Rng;
+use lbrmt::{Boundaries, Config, Forcing, Initial, Simulation, Specialisation, Variant};
+use lbrmt_kernels::agreement::{max_ulps, ulp};
+
+const STEPS: u64 = 1000;
+
+/// Populations, ρ and u over the interior, in a fixed order.
+struct State {
+    pops: Vec<f64>,
+    rho: Vec<f64>,
+    u: Vec<f64>,
+}
+
+fn state(sim: &Simulation) -> State {
+    let lat = sim.lattice();
+    let s = lat.shape();
+    let pops = (0..9)
+        .flat_map(|q| (0..s.ny as isize).flat_map(move |j| lat.f(q)[s.row(j)].to_vec()))
+        .collect();
+    let mut u = sim.ux().to_vec();
+    u.extend(sim.uy().to_vec());
+    State {
+        pops,
+        rho: sim.rho().to_vec(),
+        u,
+    }
+}
+
+fn boundaries() -> [(&'static str, Boundaries); 3] {
+    [
+        ("periodic", Boundaries::periodic()),
+        ("walls", Boundaries::channel()),
+        ("moving wall", Boundaries::cavity(0.03)),
+    ]
+}
+
+/// A random flow; with `Field`, a random per-node force and two materials on random nodes.
+fn case(nx: usize, ny: usize, b: Boundaries, spec: Specialisation) -> Config {
+    let n = nx * ny;
+    let mut rng = Rng::new((nx * 1000 + ny) as u64);
+    let mut config = Config::new(nx, ny, 0.6);
+    config.boundaries = b;
+    config.initial = Initial::Fields {
+        rho: rng.field(n, 0.02).iter().map(|d| 1.0 + d).collect(),
+        ux: rng.field(n, 0.04),
+        uy: rng.field(n, 0.04),
+    };
+    match spec {
+        Specialisation::Uniform => config.forcing = Forcing::Uniform([2e-5, -1e-5]),
+        Specialisation::Field => {
+            config.forcing = Forcing::Field {
+                fx: rng.field(n, 3e-5),
+                fy: rng.field(n, 3e-5),
+            };
+            config.materials = vec![0.9, 1.3];
+            config.labels = (0..n).map(|_| (1.5 * (rng.signed() + 1.0)) as u8).collect();
+        }
+    }
+    config
+}
+
+fn run(config: &Config, kernel: Variant, threads: usize, tile_height: usize) -> (State, State) {
+    let mut config = config.clone();
+    config.kernel = Some(kernel);
+    config.threads = Some(threads);
+    config.tile_height = Some(tile_height);
+    let mut sim = Simulation::new(config).unwrap();
+    sim.step();
+    let one = state(&sim);
+    sim.run(STEPS - 1);
+    (one, state(&sim))
+}
+
+fn max_relative(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs() / y.abs().max(1e-300))
+        .fold(0.0, f64::max)
+}
+
+/// Distance in ulps of the field's largest magnitude: velocity components pass through
+/// zero, where a per-value ulp would count the cancellation in Σ f c as thousands.
+fn field_ulps(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        / ulp(scale)
+}
+
+#[test]
+fn every_fused_variant_agrees_with_the_reference() {
+    let mut worst_one_step: f64 = 0.0;
+    let mut worst_long: f64 = 0.0;
+    for (nx, ny) in [(37, 23), (64, 13)] {
+        for (bname, b) in boundaries() {
+            for spec in [Specialisation::Uniform, Specialisation::Field] {
+                let config = case(nx, ny, b, spec);
+                let (ref_one, ref_long) = run(&config, Variant::Reference, 1, ny);
+                for kernel in Variant::fused().filter(|v| v.specialisation() == Some(spec)) {
+                    for height in [1, 5, ny] {
+                        let (one, long) = run(&config, kernel, 1, height);
+                        let what = format!("{kernel} {nx}x{ny} {bname} tiles of {height}");
+                        let d = max_ulps(&one.pops, &ref_one.pops);
+                        assert!(d <= 4.0, "{what}: {d} ulps after one step");
+                        let d_rho = max_ulps(&one.rho, &ref_one.rho);
+                        assert!(d_rho <= 4.0, "{what}: ρ {d_rho} ulps after one step");
+                        let d_u = field_ulps(&one.u, &ref_one.u);
+                        assert!(d_u <= 4.0, "{what}: u {d_u} ulps after one step");
+                        let r = max_relative(&long.pops, &ref_long.pops);
+                        assert!(r <= 1e-12, "{what}: {r:e} relative after {STEPS} steps");
+                        worst_one_step = worst_one_step.max(d);
+                        worst_long = worst_long.max(r);
+
+                        let (one2, long2) = run(&config, kernel, 2, height);
+                        assert!(
+                            one2.pops == one.pops && long2.pops == long.pops && long2.u == long.u,
+                            "{what}: 2 threads differ from 1"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    eprintln!(
+        "worst: {worst_one_step} ulps after one step, {worst_long:e} relative after {STEPS} steps"
+    );
+}
+
+#[test]
+fn a_uniform_kernel_is_refused_for_per_node_coefficients() {
+    let config = case(16, 8, Boundaries::periodic(), Specialisation::Field);
+    let uniform = Variant::fused()
+        .find(|v| v.specialisation() == Some(Specialisation::Uniform))
+        .unwrap();
+    let mut named = config.clone();
+    named.kernel = Some(uniform);
+    let msg = Simulation::new(named).unwrap_err().to_string();
+    assert!(
+        msg.contains(&format!("kernel = {uniform}")) && msg.contains("/field"),
+        "{msg}"
+    );
+
+    let auto = Simulation::new(config).unwrap();
+    assert_eq!(auto.kernel().specialisation(), Some(Specialisation::Field));
+}
