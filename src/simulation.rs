@@ -232,11 +232,15 @@ impl Simulation {
     }
 
     /// Advances one time step.
+    ///
+    /// With several threads, each call starts the workers and lets them go back to
+    /// sleep, which costs a thread wake-up (30–50 µs on a 2-core VM); for throughput
+    /// advance many steps at once with [`Simulation::run`], during which they spin.
     pub fn step(&mut self) {
         self.run(1);
     }
 
-    /// Advances `n` time steps.
+    /// Advances `n` time steps, the worker threads spinning between steps.
     pub fn run(&mut self, n: u64) {
         let workers = std::sync::Arc::clone(&self.workers);
         workers.with_team(|team| {
