@@ -203,31 +203,39 @@ pub fn fill_ghosts_but_periodic_x(lattice: &mut Lattice, boundaries: &Boundaries
 }
 
 fn copy_periodic_x(pops: &mut [&mut [f64]; Q], s: Shape) {
-    for f in pops.iter_mut() {
+    for (q, f) in pops.iter_mut().enumerate() {
         for j in 0..s.ny as isize {
             let start = s.idx(-(HALO as isize), j);
-            copy_periodic_x_row(&mut f[start..start + s.stride], s.nx);
+            copy_periodic_x_row(&mut f[start..start + s.stride], s.nx, q);
         }
     }
 }
 
-/// Periodic x ghosts of one padded row (starting at its first halo node): the ghost
-/// before the row takes its last node, the ghost after it its first.
+/// Periodic x ghosts of one padded row (starting at its first halo node) of
+/// population `q`: the ghost before the row takes its last node if q travels right
+/// (and so is pulled from there), the ghost after it its first if q travels left.
 #[inline]
-pub fn copy_periodic_x_row(row: &mut [f64], nx: usize) {
-    row[HALO - 1] = row[HALO + nx - 1];
-    row[HALO + nx] = row[HALO];
+pub fn copy_periodic_x_row(row: &mut [f64], nx: usize, q: usize) {
+    match CX[q] {
+        1 => row[HALO - 1] = row[HALO + nx - 1],
+        -1 => row[HALO + nx] = row[HALO],
+        _ => {}
+    }
 }
 
 /// Copies whole ghost rows, x halo included, so the corners come out right when x is
-/// periodic too (its copies were made first).
+/// periodic too (its copies were made first); only the populations that a pull reads
+/// from each ghost row (those travelling into the domain from it).
 fn copy_periodic_y(pops: &mut [&mut [f64]; Q], s: Shape) {
     let ny = s.ny as isize;
     let width = s.nx + 2;
     let (bottom_row, top_row) = (s.idx(-1, 0), s.idx(-1, ny - 1));
-    for f in pops.iter_mut() {
-        f.copy_within(top_row..top_row + width, s.idx(-1, -1));
-        f.copy_within(bottom_row..bottom_row + width, s.idx(-1, ny));
+    for (q, f) in pops.iter_mut().enumerate() {
+        match CY[q] {
+            1 => f.copy_within(top_row..top_row + width, s.idx(-1, -1)),
+            -1 => f.copy_within(bottom_row..bottom_row + width, s.idx(-1, ny)),
+            _ => {}
+        }
     }
 }
 
@@ -247,9 +255,189 @@ fn bounce_back(pops: &mut [&mut [f64]; Q], rho: &[f64], s: Shape, edge: Edge, sp
             let mut value = pops[OPP[q]][b];
             if speed != 0.0 {
                 let cu = f64::from(CX[q]) * uwx + f64::from(CY[q]) * uwy;
-                value += 2.0 * W[q] * rho[b] * cu / CS2;
+                value += moving_wall_term(q, rho[b], cu);
             }
             pops[q][ghost] = value;
+        }
+    }
+}
+
+/// After an in-place streaming step (see `step::InPlaceStep::Stream`), brings back into
+/// the boundary nodes the populations that left through the boundary, as the ghost fill
+/// and a pull would have brought them in.
+///
+/// In that state node y holds its incoming population p in array `perm[p̄]`; where
+/// `y − c_p` is outside the grid nobody wrote it. Through a periodic side it is what the
+/// node on the far side sent out, sitting in the ghost beyond that side; through a wall
+/// it is the population y itself sent toward the wall (array `perm[p]` at `y − c_p`),
+/// plus the moving-wall term. Which side a corner link belongs to follows
+/// [`fill_ghosts`]: a wall wins over a periodic copy, and a side wall over the top or
+/// bottom wall.
+///
+/// With `rows_folded_x`, the links that leave through a periodic x side only (not also
+/// through the bottom or top) are skipped: the local step's tiles fold those themselves,
+/// row by row ([`fold_periodic_x_row`]).
+pub fn fold_after_stream(lattice: &mut Lattice, boundaries: &Boundaries, rows_folded_x: bool) {
+    let view = lattice.in_place_view();
+    let s = view.shape;
+    let perm = view.perm;
+    let mut arrays = view.arrays;
+    let rho: &[f64] = view.rho;
+    let (nx, ny) = (s.nx as isize, s.ny as isize);
+    let (px, py) = (boundaries.periodic_x(), boundaries.periodic_y());
+
+    // Bottom and top rows: the links that leave through the bottom or top wall. Where
+    // the link stays inside in x, the whole run of nodes is one slice operation.
+    for (j, cy_in, edge, side) in [
+        (0, 1, Edge::Bottom, boundaries.bottom),
+        (ny - 1, -1, Edge::Top, boundaries.top),
+    ] {
+        for p in (1..Q).filter(|&p| CY[p] as isize == cy_in) {
+            let cx = CX[p] as isize;
+            let (lo, hi) = (cx.max(0), nx + cx.min(0));
+            if lo < hi {
+                let y0 = s.idx(lo, j);
+                let len = (hi - lo) as usize;
+                if py {
+                    // What node (i, far row) sent out sits in the ghost row beyond the
+                    // far side, in the same array and column.
+                    let from = s.idx(lo, j + cy_in * ny);
+                    arrays[perm[OPP[p]]].copy_within(from..from + len, y0);
+                } else {
+                    let (to, from) = pair_mut(&mut arrays, perm[OPP[p]], perm[p]);
+                    let src0 = s.idx(lo - cx, j - cy_in);
+                    let cu = wall_cu(edge, side, p);
+                    for k in 0..len {
+                        to[y0 + k] = from[src0 + k] + moving_wall_term(p, rho[y0 + k], cu);
+                    }
+                }
+            }
+            for i in [0, nx - 1] {
+                if i - cx < 0 || i - cx >= nx {
+                    fold_link(&mut arrays, &perm, rho, s, boundaries, (i, j), p);
+                }
+            }
+        }
+    }
+    // Left and right columns: links that leave through a side only.
+    if !(rows_folded_x && px) {
+        for j in 0..ny {
+            for (i, cx_in) in [(0, 1), (nx - 1, -1)] {
+                for p in (1..Q).filter(|&p| CX[p] as isize == cx_in) {
+                    let sj = j - CY[p] as isize;
+                    if sj >= 0 && sj < ny {
+                        fold_link(&mut arrays, &perm, rho, s, boundaries, (i, j), p);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Two distinct arrays of the nine, both mutable.
+fn pair_mut<'a>(
+    arrays: &'a mut [&mut [f64]; Q],
+    a: usize,
+    b: usize,
+) -> (&'a mut [f64], &'a mut [f64]) {
+    assert_ne!(
+        a, b,
+        "a population and its opposite live in different arrays"
+    );
+    if a < b {
+        let (lo, hi) = arrays.split_at_mut(b);
+        (&mut *lo[a], &mut *hi[0])
+    } else {
+        let (lo, hi) = arrays.split_at_mut(a);
+        (&mut *hi[0], &mut *lo[b])
+    }
+}
+
+/// c_p·u_w for population `p` entering through `edge` (zero for a wall at rest).
+fn wall_cu(edge: Edge, side: Side, p: usize) -> f64 {
+    match side {
+        Side::MovingWall { speed } => {
+            let (uwx, uwy) = edge.wall_velocity(speed);
+            f64::from(CX[p]) * uwx + f64::from(CY[p]) * uwy
+        }
+        _ => 0.0,
+    }
+}
+
+/// The moving-wall term `2 w_p ρ_b (c_p·u_w)/c_s²`, in one place so that every path
+/// (two-buffer ghost fill, in-place fold) rounds it alike.
+#[inline]
+fn moving_wall_term(p: usize, rho_b: f64, cu: f64) -> f64 {
+    2.0 * W[p] * rho_b * cu / CS2
+}
+
+/// Folds back one link: population `p` entering node `(i, j)` from outside the grid.
+fn fold_link(
+    arrays: &mut [&mut [f64]; Q],
+    perm: &[usize; Q],
+    rho: &[f64],
+    s: Shape,
+    boundaries: &Boundaries,
+    (i, j): (isize, isize),
+    p: usize,
+) {
+    let (nx, ny) = (s.nx as isize, s.ny as isize);
+    let (cx, cy) = (CX[p] as isize, CY[p] as isize);
+    let (si, sj) = (i - cx, j - cy);
+    let (out_x, out_y) = (si < 0 || si >= nx, sj < 0 || sj >= ny);
+    let y = s.idx(i, j);
+    let wall = if out_x && !boundaries.periodic_x() {
+        Some(if si < 0 {
+            (Edge::Left, boundaries.left)
+        } else {
+            (Edge::Right, boundaries.right)
+        })
+    } else if out_y && !boundaries.periodic_y() {
+        Some(if sj < 0 {
+            (Edge::Bottom, boundaries.bottom)
+        } else {
+            (Edge::Top, boundaries.top)
+        })
+    } else {
+        None
+    };
+    let value = match wall {
+        Some((edge, side)) => {
+            arrays[perm[p]][s.idx(si, sj)] + moving_wall_term(p, rho[y], wall_cu(edge, side, p))
+        }
+        None => {
+            let zi = if out_x { si.rem_euclid(nx) } else { si };
+            let zj = if out_y { sj.rem_euclid(ny) } else { sj };
+            arrays[perm[OPP[p]]][s.idx(zi + cx, zj + cy)]
+        }
+    };
+    arrays[perm[OPP[p]]][y] = value;
+}
+
+/// The part of [`fold_after_stream`] for one row of a periodic x domain: the links that
+/// leave through the left or right side only. `arrays` are the buffer's arrays in
+/// memory order, each a padded row starting at its first halo node; `perm` the
+/// lattice's permutation. Node 0 takes what node nx − 1 sent out into the ghost beyond
+/// the right side, and node nx − 1 what node 0 sent into the ghost before the left.
+#[inline]
+pub fn fold_periodic_x_row(
+    arrays: &mut [&mut [f64]; Q],
+    perm: &[usize; Q],
+    nx: usize,
+    j: usize,
+    ny: usize,
+) {
+    for p in 1..Q {
+        let cy = CY[p] as isize;
+        let from_row = j as isize - cy;
+        if from_row < 0 || from_row >= ny as isize {
+            continue;
+        }
+        let a = &mut arrays[perm[OPP[p]]];
+        match CX[p] {
+            1 => a[HALO] = a[HALO + nx],
+            -1 => a[HALO + nx - 1] = a[HALO - 1],
+            _ => {}
         }
     }
 }
@@ -283,9 +471,14 @@ mod tests {
         let mut lat = tagged(nx, ny);
         fill_ghosts(&mut lat, &Boundaries::periodic());
         let (n, m) = (nx as isize, ny as isize);
+        let s = lat.shape();
         for q in 0..Q {
             for i in -1..=n {
                 for j in -1..=m {
+                    // Only what some interior node pulls matters.
+                    if !s.is_interior(i + CX[q] as isize, j + CY[q] as isize) {
+                        continue;
+                    }
                     let wrap = (i.rem_euclid(n), j.rem_euclid(m));
                     assert_eq!(lat.f_at(q, i, j), tag(q, wrap.0, wrap.1), "q {q} ({i},{j})");
                 }

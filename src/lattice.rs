@@ -129,6 +129,18 @@ pub struct Lattice {
     labels: Vec<u8>,
     /// Which buffer (0 or 1) holds the latest post-collision populations.
     current: usize,
+    /// Which physical array of the current buffer holds each population: the in-place
+    /// (AA) steps leave population q in array `perm[q]`; two-buffer steps write in order.
+    perm: [usize; Q],
+}
+
+/// The identity permutation of the populations.
+pub const IN_ORDER: [usize; Q] = [0, 1, 2, 3, 4, 5, 6, 7, 8];
+
+/// `phys` reordered so that element q is `phys[perm[q]]`.
+fn permute<T>(phys: [T; Q], perm: &[usize; Q]) -> [T; Q] {
+    let mut slots = phys.map(Some);
+    std::array::from_fn(|q| slots[perm[q]].take().expect("perm is a permutation"))
 }
 
 /// The macroscopic fields, by name.
@@ -144,6 +156,28 @@ pub enum Field {
     Fx = 3,
     /// Force density, y component.
     Fy = 4,
+}
+
+/// Mutable access to everything an in-place step touches, borrowed at once.
+pub struct InPlaceView<'a> {
+    /// The grid's shape.
+    pub shape: Shape,
+    /// The current buffer's arrays in memory order.
+    pub arrays: [&'a mut [f64]; Q],
+    /// Population q lives in `arrays[perm[q]]`.
+    pub perm: [usize; Q],
+    /// Density.
+    pub rho: &'a mut [f64],
+    /// Velocity, x.
+    pub ux: &'a mut [f64],
+    /// Velocity, y.
+    pub uy: &'a mut [f64],
+    /// Force density, x.
+    pub fx: &'a [f64],
+    /// Force density, y.
+    pub fy: &'a [f64],
+    /// Material labels.
+    pub labels: &'a [u8],
 }
 
 /// Mutable access to everything one LB step touches, borrowed at once.
@@ -183,6 +217,7 @@ impl Lattice {
             field_offsets,
             labels: vec![0; len],
             current: 0,
+            perm: IN_ORDER,
         }
     }
 
@@ -198,7 +233,7 @@ impl Lattice {
 
     /// Population `q` of the latest post-collision buffer.
     pub fn f(&self, q: usize) -> &[f64] {
-        &self.pops[self.pop_range(self.current, q)]
+        &self.pops[self.pop_range(self.current, self.perm[q])]
     }
 
     /// Population `q` of buffer `buffer` (0 or 1), for layout checks.
@@ -206,23 +241,54 @@ impl Lattice {
         &self.pops[self.pop_range(buffer, q)]
     }
 
-    /// The nine arrays of the latest post-collision buffer, mutable.
-    pub fn current_mut(&mut self) -> [&mut [f64]; Q] {
-        let len = self.shape.len();
-        let offsets: [usize; Q] = std::array::from_fn(|q| self.pop_offsets[self.current * Q + q]);
-        split_arrays(&mut self.pops, &offsets, len)
+    /// The nine arrays of a buffer in memory order, ignoring the permutation.
+    fn physical_mut<'a>(
+        pops: &'a mut [f64],
+        pop_offsets: &[usize; POP_ARRAYS],
+        buffer: usize,
+        len: usize,
+    ) -> [&'a mut [f64]; Q] {
+        let offsets: [usize; Q] = std::array::from_fn(|q| pop_offsets[buffer * Q + q]);
+        split_arrays(pops, &offsets, len)
     }
 
-    /// The current populations (mutable) with the density (for moving walls).
+    /// The nine arrays of the latest post-collision buffer, mutable, by population.
+    pub fn current_mut(&mut self) -> [&mut [f64]; Q] {
+        let len = self.shape.len();
+        let phys = Self::physical_mut(&mut self.pops, &self.pop_offsets, self.current, len);
+        permute(phys, &self.perm)
+    }
+
+    /// The current populations (mutable, by population) with the density (for moving walls).
     pub fn current_mut_with_rho(&mut self) -> ([&mut [f64]; Q], &[f64]) {
         let len = self.shape.len();
-        let offsets: [usize; Q] = std::array::from_fn(|q| self.pop_offsets[self.current * Q + q]);
-        let rho_range =
-            self.field_offsets[Field::Rho as usize]..self.field_offsets[Field::Rho as usize] + len;
-        (
-            split_arrays(&mut self.pops, &offsets, len),
-            &self.fields[rho_range],
-        )
+        let phys = Self::physical_mut(&mut self.pops, &self.pop_offsets, self.current, len);
+        let rho = self.field_offsets[Field::Rho as usize];
+        (permute(phys, &self.perm), &self.fields[rho..rho + len])
+    }
+
+    /// Which physical array of the current buffer holds each population.
+    pub fn perm(&self) -> [usize; Q] {
+        self.perm
+    }
+
+    /// Everything an in-place (AA) step touches: the current buffer's arrays in memory
+    /// order (population q lives in `arrays[perm[q]]`), and the fields.
+    pub fn in_place_view(&mut self) -> InPlaceView<'_> {
+        let len = self.shape.len();
+        let arrays = Self::physical_mut(&mut self.pops, &self.pop_offsets, self.current, len);
+        let [rho, ux, uy, fx, fy] = split_arrays(&mut self.fields, &self.field_offsets, len);
+        InPlaceView {
+            shape: self.shape,
+            arrays,
+            perm: self.perm,
+            rho,
+            ux,
+            uy,
+            fx,
+            fy,
+            labels: &self.labels,
+        }
     }
 
     /// Population `q` at node `(i, j)` of the latest post-collision buffer.
@@ -287,6 +353,7 @@ impl Lattice {
             [g0, g1, g2, g3, g4, g5, g6, g7, g8],
         );
         let (src, dst) = if self.current == 0 { (a, b) } else { (b, a) };
+        let src = permute(src, &self.perm);
         let [rho, ux, uy, fx, fy] = split_arrays(&mut self.fields, &self.field_offsets, len);
         StepView {
             shape: self.shape,
@@ -301,9 +368,10 @@ impl Lattice {
         }
     }
 
-    /// Makes the buffer the last step wrote the current one.
+    /// Makes the buffer the last step wrote the current one (written in order).
     pub fn swap(&mut self) {
         self.current = 1 - self.current;
+        self.perm = IN_ORDER;
     }
 }
 

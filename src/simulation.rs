@@ -1,10 +1,12 @@
 //! `Simulation`: a validated configuration, its lattice, and the time loop.
 
-use crate::boundary::{Boundaries, fill_ghosts, fill_ghosts_but_periodic_x};
+use crate::boundary::{Boundaries, fill_ghosts, fill_ghosts_but_periodic_x, fold_after_stream};
 use crate::config::{Config, Forcing, Initial, check_field, check_labels};
 use crate::error::{Error, Result, finite};
 use crate::lattice::{Field, Lattice, Shape};
-use crate::step::{Coefficients, fused_step, initialise, reference_step};
+use crate::step::{
+    Coefficients, InPlaceStep, fused_step, in_place_step, initialise, reference_step,
+};
 use crate::team::Team;
 use crate::tiles::{Tiling, Workers, default_tile_height};
 use lbrmt_kernels::fused::{Stores, Width};
@@ -243,15 +245,35 @@ impl Simulation {
     /// Advances `n` time steps, the worker threads spinning between steps.
     pub fn run(&mut self, n: u64) {
         let workers = std::sync::Arc::clone(&self.workers);
-        workers.with_team(|team| {
-            for _ in 0..n {
-                self.advance(team);
-            }
-        });
+        workers.with_team(|team| self.advance(team, n));
     }
 
-    fn advance(&mut self, team: &Team) {
-        match self.kernel() {
+    /// Advances `n` steps inside the team. An in-place kernel takes its steps in pairs
+    /// (streaming, then local); a step left over takes the two-buffer kernel of the same
+    /// width, whose arithmetic is the same, so the bits do not depend on the split.
+    fn advance(&mut self, team: &Team, n: u64) {
+        let kernel = self.kernel();
+        let mut left = n;
+        while left > 0 {
+            match kernel {
+                Variant::Fused {
+                    width,
+                    stores: Stores::InPlace,
+                    specialisation,
+                } if left >= 2 => {
+                    self.in_place_pair(team, width, specialisation);
+                    left -= 2;
+                }
+                _ => {
+                    self.one_step(team, kernel);
+                    left -= 1;
+                }
+            }
+        }
+    }
+
+    fn one_step(&mut self, team: &Team, kernel: Variant) {
+        match kernel {
             Variant::Reference => {
                 reference_step(&mut self.lattice, &self.coefficients);
                 fill_ghosts(&mut self.lattice, &self.boundaries);
@@ -260,19 +282,41 @@ impl Simulation {
                 width,
                 stores,
                 specialisation,
-            } => fused_step(
+            } => {
+                fused_step(
+                    &mut self.lattice,
+                    &self.tiling,
+                    team,
+                    (width, stores, specialisation),
+                    &self.coefficients,
+                    self.boundaries.periodic_x(),
+                );
+                fill_ghosts_but_periodic_x(&mut self.lattice, &self.boundaries);
+            }
+        }
+        self.steps += 1;
+    }
+
+    fn in_place_pair(&mut self, team: &Team, width: Width, specialisation: Specialisation) {
+        let periodic_x = self.boundaries.periodic_x();
+        for kind in [InPlaceStep::Stream, InPlaceStep::Local] {
+            in_place_step(
                 &mut self.lattice,
                 &self.tiling,
                 team,
-                (width, stores, specialisation),
+                (width, specialisation),
                 &self.coefficients,
-                self.boundaries.periodic_x(),
-            ),
+                kind,
+                periodic_x,
+            );
+            match kind {
+                InPlaceStep::Stream => fold_after_stream(&mut self.lattice, &self.boundaries, true),
+                InPlaceStep::Local => {
+                    fill_ghosts_but_periodic_x(&mut self.lattice, &self.boundaries)
+                }
+            }
+            self.steps += 1;
         }
-        if self.kernel() != Variant::Reference {
-            fill_ghosts_but_periodic_x(&mut self.lattice, &self.boundaries);
-        }
-        self.steps += 1;
     }
 
     /// Steps taken since t = 0.

@@ -1,13 +1,13 @@
 //! One LB time step with the scalar reference passes (SPEC §2), in SPEC order: stream the
 //! whole grid, then moments, then equilibrium and collision, each as its own sweep.
 
-use crate::boundary::copy_periodic_x_row;
+use crate::boundary::{copy_periodic_x_row, fold_periodic_x_row};
 use crate::lattice::{Lattice, Shape};
 use crate::team::Team;
-use crate::tiles::{Tiling, for_each_tile};
+use crate::tiles::{InPlaceTile, Tiling, for_each_tile, for_each_tile_in_place};
 use lbrmt_kernels::Specialisation;
-use lbrmt_kernels::d2q9::{CX, CY, Q};
-use lbrmt_kernels::fused::{self, Row, Stores, Width};
+use lbrmt_kernels::d2q9::{CX, CY, OPP, Q};
+use lbrmt_kernels::fused::{self, InPlaceRow, Row, Stores, Width};
 use lbrmt_kernels::reference::{self, Force, Relaxation};
 use std::ops::Range;
 
@@ -173,19 +173,14 @@ pub(crate) fn fused_step(
                 let start = shape.idx(-CX[q] as isize, j as isize - CY[q] as isize);
                 &shared.src[q][start..start + shape.nx]
             });
-            let (force, relaxation) = match specialisation {
-                Specialisation::Uniform => (
-                    coefficients.force(shared.fx, shared.fy, global.clone()),
-                    coefficients.relaxation(shared.labels, global),
-                ),
-                Specialisation::Field => (
-                    Force::Field {
-                        fx: &shared.fx[global.clone()],
-                        fy: &shared.fy[global.clone()],
-                    },
-                    coefficients.relaxation_by_label(shared.labels, global),
-                ),
-            };
+            let (force, relaxation) = coefficients_for(
+                coefficients,
+                specialisation,
+                shared.fx,
+                shared.fy,
+                shared.labels,
+                global,
+            );
             let row = Row {
                 src,
                 dst: rows_mut(&mut tile.dst, local.clone()),
@@ -196,8 +191,8 @@ pub(crate) fn fused_step(
             fused::fused_row(width, stores, row, force, relaxation);
             if periodic_x {
                 let start = local.start - crate::lattice::HALO;
-                for f in tile.dst.iter_mut() {
-                    copy_periodic_x_row(&mut f[start..start + shape.stride], shape.nx);
+                for (q, f) in tile.dst.iter_mut().enumerate() {
+                    copy_periodic_x_row(&mut f[start..start + shape.stride], shape.nx, q);
                 }
             }
         }
@@ -206,4 +201,125 @@ pub(crate) fn fused_step(
         }
     });
     lattice.swap();
+}
+
+/// Which of the two alternating in-place (AA) steps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum InPlaceStep {
+    /// Read population q at `x − c_q`, write it, collided, at `x + c_q` in the array of
+    /// q̄: afterwards every node holds its incoming populations for the next step.
+    Stream,
+    /// Read at `x` from the array of q̄, write at `x` back to the array of q: afterwards
+    /// the buffer again holds post-collision populations in the lattice's permutation.
+    Local,
+}
+
+/// One in-place (AA) step with the fused arithmetic, over the tiles. After
+/// [`InPlaceStep::Stream`] the caller folds the populations that left through the
+/// boundary back in ([`crate::boundary::fold_after_stream`]); after
+/// [`InPlaceStep::Local`] it fills the ghosts as after any step.
+pub(crate) fn in_place_step(
+    lattice: &mut Lattice,
+    tiling: &Tiling,
+    team: &Team,
+    (width, specialisation): (Width, Specialisation),
+    coefficients: &Coefficients,
+    kind: InPlaceStep,
+    periodic_x: bool,
+) {
+    let view = lattice.in_place_view();
+    let perm = view.perm;
+    let mut held_by = [0; Q];
+    for q in 0..Q {
+        held_by[perm[q]] = q;
+    }
+    let (read, write, shift): ([usize; Q], [usize; Q], [(isize, isize); Q]) = match kind {
+        InPlaceStep::Stream => (
+            perm,
+            std::array::from_fn(|q| perm[OPP[q]]),
+            std::array::from_fn(|a| (-CX[held_by[a]] as isize, -CY[held_by[a]] as isize)),
+        ),
+        InPlaceStep::Local => (std::array::from_fn(|q| perm[OPP[q]]), perm, [(0, 0); Q]),
+    };
+    let row_shifts = shift.map(|(_, sy)| sy);
+    for_each_tile_in_place(view, row_shifts, tiling, team, |shared, tile| {
+        let shape = shared.shape;
+        let InPlaceTile {
+            rows,
+            mut arrays,
+            rho,
+            ux,
+            uy,
+        } = tile;
+        for j in rows.clone() {
+            let global = shape.row(j as isize);
+            let local = (j - rows.start) * shape.stride + crate::lattice::HALO;
+            if periodic_x && kind == InPlaceStep::Local {
+                let start = local - crate::lattice::HALO;
+                let mut padded = arrays.iter_mut();
+                let mut padded: [&mut [f64]; Q] = std::array::from_fn(|_| {
+                    &mut padded.next().expect("nine arrays")[start..start + shape.stride]
+                });
+                fold_periodic_x_row(&mut padded, &perm, shape.nx, j, shape.ny);
+            }
+            let (force, relaxation) = coefficients_for(
+                coefficients,
+                specialisation,
+                shared.fx,
+                shared.fy,
+                shared.labels,
+                global,
+            );
+            let mut it = arrays.iter_mut().zip(shift);
+            let row_arrays: [&mut [f64]; Q] = std::array::from_fn(|_| {
+                let (a, (sx, _)) = it.next().expect("nine arrays");
+                let start = (local as isize + sx) as usize;
+                &mut a[start..start + shape.nx]
+            });
+            let fields = local..local + shape.nx;
+            let row = InPlaceRow {
+                arrays: row_arrays,
+                read,
+                write,
+                rho: &mut rho[fields.clone()],
+                ux: &mut ux[fields.clone()],
+                uy: &mut uy[fields],
+            };
+            fused::fused_row_in_place(width, row, force, relaxation);
+            if periodic_x && kind == InPlaceStep::Local {
+                let start = local - crate::lattice::HALO;
+                for (a, array) in arrays.iter_mut().enumerate() {
+                    copy_periodic_x_row(
+                        &mut array[start..start + shape.stride],
+                        shape.nx,
+                        held_by[a],
+                    );
+                }
+            }
+        }
+    });
+}
+
+/// The force and relaxation a kernel of `specialisation` reads for the nodes `row`.
+fn coefficients_for<'a>(
+    coefficients: &'a Coefficients,
+    specialisation: Specialisation,
+    fx: &'a [f64],
+    fy: &'a [f64],
+    labels: &'a [u8],
+    row: Range<usize>,
+) -> (Force<'a>, Relaxation<'a>) {
+    match specialisation {
+        Specialisation::Uniform => (
+            coefficients.force(fx, fy, row.clone()),
+            coefficients.relaxation(labels, row),
+        ),
+        Specialisation::Field => (
+            Force::Field {
+                fx: &fx[row.clone()],
+                fy: &fy[row.clone()],
+            },
+            coefficients.relaxation_by_label(labels, row),
+        ),
+    }
 }

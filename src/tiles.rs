@@ -7,7 +7,7 @@
 //! finds its rows in its own L2 from the step before (work stealing would scatter them).
 
 use crate::error::{Error, Result};
-use crate::lattice::{Shape, StepView};
+use crate::lattice::{InPlaceView, Shape, StepView};
 use crate::team::{Dismiss, Team};
 use lbrmt_kernels::d2q9::Q;
 use std::ops::Range;
@@ -171,9 +171,16 @@ impl TileRows<'_> {
     }
 }
 
-/// Cuts `array` (a whole lattice array) into one slice per tile.
-fn split_by_tiles<'a>(array: &'a mut [f64], shape: Shape, tiling: &Tiling) -> Vec<&'a mut [f64]> {
-    let start = shape.idx(-(crate::lattice::HALO as isize), 0);
+/// Cuts `array` (a whole lattice array) into one slice per tile, each tile's slice
+/// shifted by `row_shift` rows (−1, 0 or 1: the in-place streaming step reaches one row
+/// up or down, the halo row included).
+fn split_by_tiles<'a>(
+    array: &'a mut [f64],
+    shape: Shape,
+    tiling: &Tiling,
+    row_shift: isize,
+) -> Vec<&'a mut [f64]> {
+    let start = shape.idx(-(crate::lattice::HALO as isize), row_shift);
     let (_, mut rest) = array.split_at_mut(start);
     let mut out = Vec::with_capacity(tiling.count());
     for rows in tiling.tiles() {
@@ -203,11 +210,9 @@ pub(crate) fn for_each_tile(
     let mut dst: Vec<std::vec::IntoIter<&mut [f64]>> = view
         .dst
         .into_iter()
-        .map(|a| split_by_tiles(a, shape, tiling).into_iter())
+        .map(|a| split_by_tiles(a, shape, tiling, 0).into_iter())
         .collect();
-    let mut rho = split_by_tiles(view.rho, shape, tiling).into_iter();
-    let mut ux = split_by_tiles(view.ux, shape, tiling).into_iter();
-    let mut uy = split_by_tiles(view.uy, shape, tiling).into_iter();
+    let (mut rho, mut ux, mut uy) = split_fields(view.rho, view.ux, view.uy, shape, tiling);
     let tiles: Vec<TileRows<'_>> = tiling
         .tiles()
         .map(|rows| TileRows {
@@ -219,22 +224,113 @@ pub(crate) fn for_each_tile(
         })
         .collect();
 
+    run_groups(
+        tiles,
+        |t| t.rows.start,
+        shape.ny,
+        team,
+        |tile| work(&shared, tile),
+    );
+}
+
+type FieldTiles<'a> = std::vec::IntoIter<&'a mut [f64]>;
+
+fn split_fields<'a>(
+    rho: &'a mut [f64],
+    ux: &'a mut [f64],
+    uy: &'a mut [f64],
+    shape: Shape,
+    tiling: &Tiling,
+) -> (FieldTiles<'a>, FieldTiles<'a>, FieldTiles<'a>) {
+    (
+        split_by_tiles(rho, shape, tiling, 0).into_iter(),
+        split_by_tiles(ux, shape, tiling, 0).into_iter(),
+        split_by_tiles(uy, shape, tiling, 0).into_iter(),
+    )
+}
+
+/// Hands each team member a contiguous run of `tiles` with balanced row counts.
+fn run_groups<T: Send>(
+    tiles: Vec<T>,
+    first_row: impl Fn(&T) -> usize,
+    ny: usize,
+    team: &Team,
+    work: impl Fn(T) + Sync,
+) {
     let threads = team.members().min(tiles.len()).max(1);
-    let groups: Vec<Mutex<Vec<TileRows<'_>>>> = (0..team.members())
+    let groups: Vec<Mutex<Vec<T>>> = (0..team.members())
         .map(|_| Mutex::new(Vec::new()))
         .collect();
-    // Contiguous runs of tiles with balanced row counts.
-    let total = shape.ny;
     for tile in tiles {
-        let g = (tile.rows.start * threads) / total;
+        let g = (first_row(&tile) * threads) / ny.max(1);
         groups[g].lock().expect("not shared yet").push(tile);
     }
     team.run(&|k| {
         let mine = std::mem::take(&mut *groups[k].lock().expect("a worker panicked"));
         for tile in mine {
-            work(&shared, tile);
+            work(tile);
         }
     });
+}
+
+/// What one tile of an in-place step writes: array `a`'s slice starts at the first halo
+/// node of row `rows.start + row_shifts[a]` and spans whole padded rows.
+pub(crate) struct InPlaceTile<'a> {
+    pub rows: Range<usize>,
+    pub arrays: [&'a mut [f64]; Q],
+    pub rho: &'a mut [f64],
+    pub ux: &'a mut [f64],
+    pub uy: &'a mut [f64],
+}
+
+/// What every tile of an in-place step reads.
+pub(crate) struct InPlaceShared<'a> {
+    pub shape: Shape,
+    pub fx: &'a [f64],
+    pub fy: &'a [f64],
+    pub labels: &'a [u8],
+}
+
+/// Runs `work` on every tile of an in-place step; array `a` is split with the row shift
+/// `row_shifts[a]` (the rows its populations are read from and written to).
+pub(crate) fn for_each_tile_in_place(
+    view: InPlaceView<'_>,
+    row_shifts: [isize; Q],
+    tiling: &Tiling,
+    team: &Team,
+    work: impl Fn(&InPlaceShared<'_>, InPlaceTile<'_>) + Sync,
+) {
+    let shape = view.shape;
+    let shared = InPlaceShared {
+        shape,
+        fx: view.fx,
+        fy: view.fy,
+        labels: view.labels,
+    };
+    let mut arrays: Vec<std::vec::IntoIter<&mut [f64]>> = view
+        .arrays
+        .into_iter()
+        .zip(row_shifts)
+        .map(|(a, shift)| split_by_tiles(a, shape, tiling, shift).into_iter())
+        .collect();
+    let (mut rho, mut ux, mut uy) = split_fields(view.rho, view.ux, view.uy, shape, tiling);
+    let tiles: Vec<InPlaceTile<'_>> = tiling
+        .tiles()
+        .map(|rows| InPlaceTile {
+            rows,
+            arrays: std::array::from_fn(|a| arrays[a].next().expect("one slice per tile")),
+            rho: rho.next().expect("one slice per tile"),
+            ux: ux.next().expect("one slice per tile"),
+            uy: uy.next().expect("one slice per tile"),
+        })
+        .collect();
+    run_groups(
+        tiles,
+        |t| t.rows.start,
+        shape.ny,
+        team,
+        |tile| work(&shared, tile),
+    );
 }
 
 #[cfg(test)]

@@ -153,3 +153,46 @@ fn a_uniform_kernel_is_refused_for_per_node_coefficients() {
     let auto = Simulation::new(config).unwrap();
     assert_eq!(auto.kernel().specialisation(), Some(Specialisation::Field));
 }
+
+/// The in-place (AA) variants run the two-buffer kernel's arithmetic on the same values,
+/// so they must give the same bits, whatever the boundaries, tiles, threads and whether
+/// a run ends on the first or the second step of a pair.
+#[test]
+fn in_place_variants_equal_the_two_buffer_kernel_bit_for_bit() {
+    let in_place: Vec<Variant> = Variant::fused()
+        .filter(|v| v.name().contains("-aa/"))
+        .collect();
+    assert!(!in_place.is_empty(), "no in-place variant in this build");
+    for (nx, ny) in [(37, 23), (16, 9)] {
+        for (bname, b) in boundaries() {
+            for kernel in &in_place {
+                let spec = kernel.specialisation().unwrap();
+                let two_buffer: Variant = kernel.name().replace("-aa/", "/").parse().unwrap();
+                let config = case(nx, ny, b, spec);
+                for (height, threads, steps) in [(ny, 1, 10), (5, 2, 11), (1, 2, 64)] {
+                    let run_with = |v: Variant| {
+                        let mut c = config.clone();
+                        c.kernel = Some(v);
+                        c.threads = Some(threads);
+                        c.tile_height = Some(height);
+                        let mut sim = Simulation::new(c).unwrap();
+                        sim.run(steps);
+                        state(&sim)
+                    };
+                    let (a, t) = (run_with(*kernel), run_with(two_buffer));
+                    let what = format!(
+                        "{kernel} {nx}x{ny} {bname} tiles {height}, {threads} threads, {steps} steps"
+                    );
+                    assert!(
+                        a.pops == t.pops,
+                        "{what}: populations differ from {two_buffer}"
+                    );
+                    assert!(
+                        a.rho == t.rho && a.u == t.u,
+                        "{what}: ρ or u differ from {two_buffer}"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -31,6 +31,10 @@ pub enum Stores {
     /// for ownership: for grids much larger than the last-level cache. The caller issues
     /// [`store_fence`] before another thread reads what was written.
     Streaming,
+    /// One buffer, updated in place by alternating steps (the AA pattern, see
+    /// [`fused_row_in_place`]): half the memory footprint, so twice the grid fits in a
+    /// cache. Through [`fused_row`] it behaves as [`Stores::Cached`].
+    InPlace,
 }
 
 /// One row of work: the nine source rows already shifted by `−c_q` (pull), the nine
@@ -127,19 +131,185 @@ fn by_width<F: ForceAt, R: OmegaAt>(
     relax: &R,
 ) {
     use wide::{f64x4, f64x8};
+    let Row {
+        src,
+        dst,
+        rho,
+        ux,
+        uy,
+    } = row;
+    let n = rho.len();
+    let src: [&[f64]; Q] = src.map(|s| &s[..n]);
+    let mut dst = dst.map(|d| &mut d[..n]);
+    let mut io = TwoBuffers {
+        src: &src,
+        dst: &mut dst,
+    };
+    let out = (rho, ux, uy);
     match (width, stores) {
-        (Width::Scalar, _) => run_row::<f64, _, _>(row, force, relax, <f64 as Lanes>::store),
-        (Width::X4, _) => run_row::<f64x4, _, _>(row, force, relax, <f64x4 as Lanes>::store),
-        (Width::X8, Stores::Cached) => {
-            run_row::<f64x8, _, _>(row, force, relax, <f64x8 as Lanes>::store)
+        (Width::Scalar, _) => run_row::<f64, false, _, _, _>(&mut io, out, force, relax),
+        (Width::X4, _) => run_row::<f64x4, false, _, _, _>(&mut io, out, force, relax),
+        (Width::X8, Stores::Streaming) => {
+            run_row::<f64x8, true, _, _, _>(&mut io, out, force, relax)
         }
-        (Width::X8, Stores::Streaming) => run_row::<f64x8, _, _>(row, force, relax, stream_store),
+        (Width::X8, _) => run_row::<f64x8, false, _, _, _>(&mut io, out, force, relax),
+    }
+}
+
+/// One row of an in-place (AA) step: the nine arrays of the single buffer, each already
+/// positioned for this row, and which array each population is read from and written
+/// to. Each node reads and writes the same nine locations, so the update is in place.
+pub struct InPlaceRow<'a> {
+    /// The buffer's arrays, each starting at the location node 0 of the row reads.
+    pub arrays: [&'a mut [f64]; Q],
+    /// Population q is read from `arrays[read[q]]`.
+    pub read: [usize; Q],
+    /// Population q is written to `arrays[write[q]]`.
+    pub write: [usize; Q],
+    /// Density, written.
+    pub rho: &'a mut [f64],
+    /// Velocity x, written.
+    pub ux: &'a mut [f64],
+    /// Velocity y, written.
+    pub uy: &'a mut [f64],
+}
+
+/// Runs the fused step in place on one row (AA pattern), with the same arithmetic as
+/// [`fused_row`], so both give the same bits from the same populations.
+///
+/// Two kinds of step alternate. The streaming step reads population q at `x − c_q`
+/// and writes it, collided, at `x + c_q` to the array of q̄; the local step reads and
+/// writes at `x`, back to the array of q. The caller positions the arrays and chooses
+/// `read` and `write`; every location is read before it is written within a pack.
+pub fn fused_row_in_place(
+    width: Width,
+    row: InPlaceRow<'_>,
+    force: Force<'_>,
+    relaxation: Relaxation<'_>,
+) {
+    match (force, relaxation) {
+        (Force::Uniform { fx, fy }, Relaxation::Uniform(omega)) => {
+            in_place_by_width(width, row, &UniformForce(fx, fy), &UniformOmega(omega))
+        }
+        (Force::Uniform { fx, fy }, Relaxation::ByLabel { labels, omega }) => in_place_by_width(
+            width,
+            row,
+            &UniformForce(fx, fy),
+            &LabelOmega { labels, omega },
+        ),
+        (Force::Field { fx, fy }, Relaxation::Uniform(omega)) => {
+            in_place_by_width(width, row, &FieldForce(fx, fy), &UniformOmega(omega))
+        }
+        (Force::Field { fx, fy }, Relaxation::ByLabel { labels, omega }) => in_place_by_width(
+            width,
+            row,
+            &FieldForce(fx, fy),
+            &LabelOmega { labels, omega },
+        ),
+    }
+}
+
+fn in_place_by_width<F: ForceAt, R: OmegaAt>(
+    width: Width,
+    row: InPlaceRow<'_>,
+    force: &F,
+    relax: &R,
+) {
+    use wide::{f64x4, f64x8};
+    let InPlaceRow {
+        arrays,
+        read,
+        write,
+        rho,
+        ux,
+        uy,
+    } = row;
+    let n = rho.len();
+    let mut arrays = arrays;
+    for a in arrays.iter() {
+        assert!(a.len() >= n, "in-place rows must cover the row");
+    }
+    assert!(
+        read.iter().chain(&write).all(|&a| a < Q),
+        "read and write must name arrays 0..9"
+    );
+    let mut io = InPlace {
+        arrays: &mut arrays,
+        read,
+        write,
+    };
+    let out = (rho, ux, uy);
+    match width {
+        Width::Scalar => run_row::<f64, false, _, _, _>(&mut io, out, force, relax),
+        Width::X4 => run_row::<f64x4, false, _, _, _>(&mut io, out, force, relax),
+        Width::X8 => run_row::<f64x8, false, _, _, _>(&mut io, out, force, relax),
+    }
+}
+
+/// Where a pack's populations come from and go to.
+///
+/// # Safety
+/// Implementations check at construction that every slice holds at least the row's `n`
+/// nodes; callers of `load` and `store` guarantee `k + V::WIDTH <= n`.
+trait Populations {
+    unsafe fn load<V: Lanes>(&self, q: usize, k: usize) -> V;
+    unsafe fn store<V: Lanes, const STREAM: bool>(&mut self, q: usize, k: usize, v: V);
+}
+
+/// Pull from one buffer, write the other.
+struct TwoBuffers<'r, 's, 'd> {
+    src: &'r [&'s [f64]; Q],
+    dst: &'r mut [&'d mut [f64]; Q],
+}
+
+impl Populations for TwoBuffers<'_, '_, '_> {
+    #[inline(always)]
+    unsafe fn load<V: Lanes>(&self, q: usize, k: usize) -> V {
+        // SAFETY: `src[q]` holds n nodes (checked in `by_width`), k + WIDTH <= n.
+        unsafe { V::load_unchecked(self.src[q], k) }
+    }
+
+    #[inline(always)]
+    unsafe fn store<V: Lanes, const STREAM: bool>(&mut self, q: usize, k: usize, v: V) {
+        if STREAM {
+            v.store_streaming(self.dst[q], k);
+        } else {
+            // SAFETY: `dst[q]` holds n nodes (checked in `by_width`), k + WIDTH <= n.
+            unsafe { v.store_unchecked(self.dst[q], k) }
+        }
+    }
+}
+
+/// Read and write one buffer through a permutation of its arrays.
+struct InPlace<'r, 'a> {
+    arrays: &'r mut [&'a mut [f64]; Q],
+    read: [usize; Q],
+    write: [usize; Q],
+}
+
+impl Populations for InPlace<'_, '_> {
+    #[inline(always)]
+    unsafe fn load<V: Lanes>(&self, q: usize, k: usize) -> V {
+        // SAFETY: `read[q] < Q` and every array holds n nodes (both checked in
+        // `in_place_by_width`), and k + WIDTH <= n.
+        unsafe { V::load_unchecked(self.arrays.get_unchecked(*self.read.get_unchecked(q)), k) }
+    }
+
+    #[inline(always)]
+    unsafe fn store<V: Lanes, const STREAM: bool>(&mut self, q: usize, k: usize, v: V) {
+        // SAFETY: as for `load`, with `write[q] < Q`.
+        unsafe {
+            v.store_unchecked(
+                self.arrays.get_unchecked_mut(*self.write.get_unchecked(q)),
+                k,
+            )
+        }
     }
 }
 
 /// A 64-byte non-temporal store of eight lanes.
 #[inline(always)]
-fn stream_store(v: wide::f64x8, d: &mut [f64], k: usize) {
+pub(crate) fn stream_store(v: wide::f64x8, d: &mut [f64], k: usize) {
     let line: &mut [f64; 8] = (&mut d[k..k + 8]).try_into().expect("a full line");
     assert!(
         (line.as_ptr() as usize).is_multiple_of(64),
@@ -190,14 +360,20 @@ fn halves(v: wide::f64x8) -> [wide::f64x4; 2] {
 
 /// The force on a pack of nodes.
 trait ForceAt {
-    fn at<V: Lanes>(&self, k: usize) -> (V, V);
+    /// Panics unless the force covers `n` nodes.
+    fn check(&self, n: usize);
+    /// # Safety
+    /// `k + V::WIDTH <= n` for the `n` given to `check`.
+    unsafe fn at<V: Lanes>(&self, k: usize) -> (V, V);
 }
 
 struct UniformForce(f64, f64);
 
 impl ForceAt for UniformForce {
+    fn check(&self, _: usize) {}
+
     #[inline(always)]
-    fn at<V: Lanes>(&self, _: usize) -> (V, V) {
+    unsafe fn at<V: Lanes>(&self, _: usize) -> (V, V) {
         (V::splat(self.0), V::splat(self.1))
     }
 }
@@ -205,22 +381,36 @@ impl ForceAt for UniformForce {
 struct FieldForce<'a>(&'a [f64], &'a [f64]);
 
 impl ForceAt for FieldForce<'_> {
+    fn check(&self, n: usize) {
+        assert!(
+            self.0.len() >= n && self.1.len() >= n,
+            "the force field must cover the row"
+        );
+    }
+
     #[inline(always)]
-    fn at<V: Lanes>(&self, k: usize) -> (V, V) {
-        (V::load(self.0, k), V::load(self.1, k))
+    unsafe fn at<V: Lanes>(&self, k: usize) -> (V, V) {
+        // SAFETY: both slices hold n nodes (`check`) and the caller keeps k + WIDTH <= n.
+        unsafe { (V::load_unchecked(self.0, k), V::load_unchecked(self.1, k)) }
     }
 }
 
 /// The relaxation rate of a pack of nodes.
 trait OmegaAt {
-    fn at<V: Lanes>(&self, k: usize) -> V;
+    /// Panics unless the rates cover `n` nodes.
+    fn check(&self, n: usize);
+    /// # Safety
+    /// `k + V::WIDTH <= n` for the `n` given to `check`.
+    unsafe fn at<V: Lanes>(&self, k: usize) -> V;
 }
 
 struct UniformOmega(f64);
 
 impl OmegaAt for UniformOmega {
+    fn check(&self, _: usize) {}
+
     #[inline(always)]
-    fn at<V: Lanes>(&self, _: usize) -> V {
+    unsafe fn at<V: Lanes>(&self, _: usize) -> V {
         V::splat(self.0)
     }
 }
@@ -231,45 +421,39 @@ struct LabelOmega<'a> {
 }
 
 impl OmegaAt for LabelOmega<'_> {
+    fn check(&self, n: usize) {
+        assert!(self.labels.len() >= n, "the labels must cover the row");
+    }
+
     #[inline(always)]
-    fn at<V: Lanes>(&self, k: usize) -> V {
-        let labels = &self.labels[k..k + V::WIDTH];
-        V::from_fn(|l| self.omega[usize::from(labels[l])])
+    unsafe fn at<V: Lanes>(&self, k: usize) -> V {
+        // The table look-up stays checked: a label is data, not a length we checked.
+        // SAFETY: `labels` holds n nodes (`check`) and the caller keeps k + WIDTH <= n.
+        V::from_fn(|l| self.omega[usize::from(unsafe { *self.labels.get_unchecked(k + l) })])
     }
 }
 
 #[inline(always)]
-fn run_row<V: Lanes, F: ForceAt, R: OmegaAt>(
-    row: Row<'_>,
+fn run_row<V: Lanes, const STREAM: bool, P: Populations, F: ForceAt, R: OmegaAt>(
+    io: &mut P,
+    (rho, ux, uy): (&mut [f64], &mut [f64], &mut [f64]),
     force: &F,
     relax: &R,
-    store: impl Fn(V, &mut [f64], usize),
 ) {
-    let n = row.rho.len();
-    let Row {
-        src,
-        mut dst,
-        rho,
-        ux,
-        uy,
-    } = row;
-    let src: [&[f64]; Q] = src.map(|s| &s[..n]);
-    let main = n - n % V::WIDTH;
+    let n = rho.len();
+    let (ux, uy) = (&mut ux[..n], &mut uy[..n]);
+    force.check(n);
+    relax.check(n);
     let mut k = 0;
-    while k < main {
-        node_pack::<V, F, R>(&src, &mut dst, (rho, ux, uy), k, force, relax, &store);
+    while k + V::WIDTH <= n {
+        // SAFETY: every slice holds n nodes (checked above and where `io` was built),
+        // and k + WIDTH <= n.
+        unsafe { node_pack::<V, STREAM, P, F, R>(io, (rho, ux, uy), k, force, relax) };
         k += V::WIDTH;
     }
     while k < n {
-        node_pack::<f64, F, R>(
-            &src,
-            &mut dst,
-            (rho, ux, uy),
-            k,
-            force,
-            relax,
-            &<f64 as Lanes>::store,
-        );
+        // SAFETY: as above, with a width of 1.
+        unsafe { node_pack::<f64, false, P, F, R>(io, (rho, ux, uy), k, force, relax) };
         k += 1;
     }
 }
@@ -292,30 +476,35 @@ const W2: f64 = 1.0 / 36.0;
 /// The collision keeps the reference's form f − ω(f − f^eq): regrouped as
 /// (1 − ω) f + ω f^eq it would lose up to an ulp more at small τ, where ω ≈ 2 amplifies
 /// the rounding of each product. The source, ≈ 1e-6 of f, is free to be regrouped.
+///
+/// # Safety
+/// Every slice reached through `io`, `force`, `relax` and the three outputs holds at
+/// least `k + V::WIDTH` nodes.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn node_pack<V: Lanes, F: ForceAt, R: OmegaAt>(
-    src: &[&[f64]; Q],
-    dst: &mut [&mut [f64]; Q],
+unsafe fn node_pack<V: Lanes, const STREAM: bool, P: Populations, F: ForceAt, R: OmegaAt>(
+    io: &mut P,
     (rho_out, ux_out, uy_out): (&mut [f64], &mut [f64], &mut [f64]),
     k: usize,
     force: &F,
     relax: &R,
-    store: &impl Fn(V, &mut [f64], usize),
 ) {
-    let f: [V; Q] = std::array::from_fn(|q| V::load(src[q], k));
+    // SAFETY (every unsafe block below): the caller guarantees that all slices hold
+    // k + WIDTH nodes.
+    let f: [V; Q] = std::array::from_fn(|q| unsafe { io.load::<V>(q, k) });
     let rho = f[0] + f[1] + f[2] + f[3] + f[4] + f[5] + f[6] + f[7] + f[8];
     let mx = f[1] - f[3] + f[5] - f[6] - f[7] + f[8];
     let my = f[2] - f[4] + f[5] + f[6] - f[7] - f[8];
-    let (fx, fy) = force.at::<V>(k);
+    let (fx, fy) = unsafe { force.at::<V>(k) };
     let half = V::splat(0.5);
     let ux = (mx + half * fx) / rho;
     let uy = (my + half * fy) / rho;
-    rho.store(rho_out, k);
-    ux.store(ux_out, k);
-    uy.store(uy_out, k);
+    unsafe {
+        rho.store_unchecked(rho_out, k);
+        ux.store_unchecked(ux_out, k);
+        uy.store_unchecked(uy_out, k);
+    }
 
-    let omega = relax.at::<V>(k);
+    let omega = unsafe { relax.at::<V>(k) };
     let one = V::splat(1.0);
     let base = one - V::splat(1.5) * ux.mul_add(ux, uy * uy);
     let b = one - half * omega;
@@ -323,23 +512,21 @@ fn node_pack<V: Lanes, F: ForceAt, R: OmegaAt>(
     let relax_to = |fq: V, wr: V, bracket: V, s: V| omega.mul_add(wr.mul_add(bracket, -fq), fq) + s;
 
     let s0 = (V::splat(W0) * b) * -uf3;
-    store(relax_to(f[0], V::splat(W0) * rho, base, s0), dst[0], k);
+    unsafe { io.store::<V, STREAM>(0, k, relax_to(f[0], V::splat(W0) * rho, base, s0)) };
 
-    let pair = |w: f64, cu: V, cf: V, q: usize, qbar: usize, dst: &mut [&mut [f64]; Q]| {
+    let mut pair = |w: f64, cu: V, cf: V, q: usize, qbar: usize| {
         let (wr, wb) = (V::splat(w) * rho, V::splat(w) * b);
         let even = base + V::splat(4.5) * cu * cu;
         let odd = V::splat(3.0) * cu;
         let s_even = wb * cu.mul_add(V::splat(9.0) * cf, -uf3);
         let s_odd = V::splat(3.0) * wb * cf;
-        store(relax_to(f[q], wr, even + odd, s_even + s_odd), dst[q], k);
-        store(
-            relax_to(f[qbar], wr, even - odd, s_even - s_odd),
-            dst[qbar],
-            k,
-        );
+        unsafe {
+            io.store::<V, STREAM>(q, k, relax_to(f[q], wr, even + odd, s_even + s_odd));
+            io.store::<V, STREAM>(qbar, k, relax_to(f[qbar], wr, even - odd, s_even - s_odd));
+        }
     };
-    pair(W1, ux, fx, 1, 3, dst);
-    pair(W1, uy, fy, 2, 4, dst);
-    pair(W2, ux + uy, fx + fy, 5, 7, dst);
-    pair(W2, uy - ux, fy - fx, 6, 8, dst);
+    pair(W1, ux, fx, 1, 3);
+    pair(W1, uy, fy, 2, 4);
+    pair(W2, ux + uy, fx + fy, 5, 7);
+    pair(W2, uy - ux, fy - fx, 6, 8);
 }

@@ -21,6 +21,22 @@ pub trait Lanes:
     fn load(s: &[f64], k: usize) -> Self;
     /// Writes the lanes to `d[k..k + WIDTH]`.
     fn store(self, d: &mut [f64], k: usize);
+    /// Lanes `s[k..k + WIDTH]` without a bounds check.
+    ///
+    /// # Safety
+    /// `k + WIDTH <= s.len()`.
+    unsafe fn load_unchecked(s: &[f64], k: usize) -> Self;
+    /// Writes the lanes to `d[k..k + WIDTH]` without a bounds check.
+    ///
+    /// # Safety
+    /// `k + WIDTH <= d.len()`.
+    unsafe fn store_unchecked(self, d: &mut [f64], k: usize);
+    /// Writes the lanes with a non-temporal store where the pack is a whole aligned cache
+    /// line (`f64x8`, `d[k]` 64-byte aligned); an ordinary store otherwise.
+    #[inline(always)]
+    fn store_streaming(self, d: &mut [f64], k: usize) {
+        self.store(d, k);
+    }
     /// `self * a + b`, fused where the target has FMA.
     fn mul_add(self, a: Self, b: Self) -> Self;
     /// Lane `i` from `f(i)` for each lane (for per-node table look-ups).
@@ -46,6 +62,18 @@ impl Lanes for f64 {
     }
 
     #[inline(always)]
+    unsafe fn load_unchecked(s: &[f64], k: usize) -> Self {
+        // SAFETY: the caller guarantees k < s.len().
+        unsafe { *s.get_unchecked(k) }
+    }
+
+    #[inline(always)]
+    unsafe fn store_unchecked(self, d: &mut [f64], k: usize) {
+        // SAFETY: the caller guarantees k < d.len().
+        unsafe { *d.get_unchecked_mut(k) = self }
+    }
+
+    #[inline(always)]
     fn mul_add(self, a: Self, b: Self) -> Self {
         // Without hardware FMA, `f64::mul_add` is a slow library call; a rounding more
         // is the better trade there, and it matches what `wide` does in the lanes.
@@ -63,7 +91,18 @@ impl Lanes for f64 {
 }
 
 macro_rules! wide_lanes {
+    ($t:ty, $n:expr, streaming) => {
+        wide_lanes!($t, $n, {
+            #[inline(always)]
+            fn store_streaming(self, d: &mut [f64], k: usize) {
+                crate::fused::stream_store(self, d, k);
+            }
+        });
+    };
     ($t:ty, $n:expr) => {
+        wide_lanes!($t, $n, {});
+    };
+    ($t:ty, $n:expr, { $($extra:item)* }) => {
         impl Lanes for $t {
             const WIDTH: usize = $n;
 
@@ -84,6 +123,21 @@ macro_rules! wide_lanes {
             }
 
             #[inline(always)]
+            unsafe fn load_unchecked(s: &[f64], k: usize) -> Self {
+                // SAFETY: the caller guarantees k + $n <= s.len(), so the $n doubles
+                // read lie inside `s`; `read_unaligned` needs no alignment.
+                let lanes = unsafe { s.as_ptr().add(k).cast::<[f64; $n]>().read_unaligned() };
+                <$t>::new(lanes)
+            }
+
+            #[inline(always)]
+            unsafe fn store_unchecked(self, d: &mut [f64], k: usize) {
+                // SAFETY: the caller guarantees k + $n <= d.len(), so the $n doubles
+                // written lie inside `d`, which is borrowed exclusively.
+                unsafe { d.as_mut_ptr().add(k).cast::<[f64; $n]>().write_unaligned(self.to_array()) }
+            }
+
+            #[inline(always)]
             fn mul_add(self, a: Self, b: Self) -> Self {
                 <$t>::mul_add(self, a, b)
             }
@@ -92,9 +146,11 @@ macro_rules! wide_lanes {
             fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
                 <$t>::new(std::array::from_fn(f))
             }
+
+            $($extra)*
         }
     };
 }
 
 wide_lanes!(f64x4, 4);
-wide_lanes!(f64x8, 8);
+wide_lanes!(f64x8, 8, streaming);

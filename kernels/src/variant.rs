@@ -32,11 +32,13 @@ pub enum Variant {
     },
 }
 
-const FUSED: [(Width, Stores, &str); 4] = [
+const FUSED: [(Width, Stores, &str); 6] = [
     (Width::Scalar, Stores::Cached, "fused-scalar"),
     (Width::X4, Stores::Cached, "fused-f64x4"),
     (Width::X8, Stores::Cached, "fused-f64x8"),
     (Width::X8, Stores::Streaming, "fused-f64x8-nt"),
+    (Width::X4, Stores::InPlace, "fused-f64x4-aa"),
+    (Width::X8, Stores::InPlace, "fused-f64x8-aa"),
 ];
 
 static ALL: std::sync::LazyLock<Vec<Variant>> = std::sync::LazyLock::new(|| {
