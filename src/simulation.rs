@@ -12,13 +12,6 @@ use crate::tiles::{Tiling, Workers, default_tile_height};
 use lbrmt_kernels::fused::{Stores, Width};
 use lbrmt_kernels::{Specialisation, Variant};
 
-/// Grids whose two population buffers exceed this many bytes use streaming stores by
-/// default: beyond the caches they save the read for ownership, inside they cost.
-/// Measured on the 2-core VM with `lbrmt bench --sizes 512x512,768x768,1024x1024
-/// --kernels fused-f64x8/uniform,fused-f64x8-nt/uniform --threads 2` (MLUPS, cached / NT):
-/// 512² (38 MB) 316 / 192, 768² (85 MB) 286 / 201, 1024² (151 MB) 177 / 206.
-pub const STREAMING_THRESHOLD_BYTES: usize = 128 << 20;
-
 /// A read-only view of one per-node field over the interior nodes.
 #[derive(Clone, Copy, Debug)]
 pub struct Grid<'a> {
@@ -335,27 +328,23 @@ impl Simulation {
     }
 
     /// The kernel variant computing the steps: the one named in the configuration, or
-    /// else the fastest correct one: eight lanes, `/uniform` when force and τ are the
-    /// same on every node, streaming stores when the populations far exceed the caches.
+    /// else the fastest correct one: eight lanes in place (AA), `/uniform` when force
+    /// and τ are the same on every node, `/field` otherwise.
+    ///
+    /// In place is fastest at every size measured on the 2-core VM (`lbrmt bench
+    /// --kernels fused-f64x8/uniform,fused-f64x8-aa/uniform,fused-f64x8-nt/uniform`,
+    /// 2 threads, MLUPS): 300×100 378 / 459 / –, 1024² – / 322 / 200, 4096² – / 216 / 182.
+    /// In cache it halves the footprint; beyond, its stores hit lines just read, so it
+    /// saves the write-allocate traffic that streaming stores exist to avoid.
     pub fn kernel(&self) -> Variant {
-        self.requested.unwrap_or_else(|| {
-            let shape = self.lattice.shape();
-            let bytes = 2 * lbrmt_kernels::d2q9::Q * 8 * shape.nx * shape.ny;
-            let streaming =
-                bytes > STREAMING_THRESHOLD_BYTES && lbrmt_kernels::fused::STREAMING_AVAILABLE;
-            Variant::Fused {
-                width: Width::X8,
-                stores: if streaming {
-                    Stores::Streaming
-                } else {
-                    Stores::Cached
-                },
-                specialisation: if self.coefficients.is_uniform() {
-                    Specialisation::Uniform
-                } else {
-                    Specialisation::Field
-                },
-            }
+        self.requested.unwrap_or(Variant::Fused {
+            width: Width::X8,
+            stores: Stores::InPlace,
+            specialisation: if self.coefficients.is_uniform() {
+                Specialisation::Uniform
+            } else {
+                Specialisation::Field
+            },
         })
     }
 

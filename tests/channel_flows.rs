@@ -4,7 +4,7 @@
 mod common;
 
 use common::{relative_l2, run_to_steady, slope};
-use lbrmt::{Boundaries, Config, Forcing, Initial, Side, Simulation};
+use lbrmt::{Boundaries, Config, Forcing, Initial, Side, Simulation, Variant};
 use lbrmt_kernels::d2q9::viscosity;
 
 const NX: usize = 4;
@@ -22,7 +22,7 @@ fn parabola(ny: usize, force: f64, nu: f64) -> Vec<f64> {
 }
 
 /// Relative L² error of the steady Poiseuille profile on an `ny`-node channel.
-fn poiseuille_error(ny: usize, tau: f64) -> f64 {
+fn poiseuille_error(ny: usize, tau: f64, kernel: Option<Variant>) -> f64 {
     let nu = viscosity(tau);
     let u_max = 0.01;
     let force = 8.0 * nu * u_max / (ny * ny) as f64;
@@ -39,6 +39,7 @@ fn poiseuille_error(ny: usize, tau: f64) -> f64 {
         ux,
         uy: vec![0.0; NX * ny],
     };
+    config.kernel = kernel;
     let mut sim = Simulation::new(config).unwrap();
     run_to_steady(&mut sim, 1e-10, 2_000_000);
     let profile: Vec<f64> = (0..ny).map(|j| sim.ux().at(NX / 2, j)).collect();
@@ -50,10 +51,22 @@ fn poiseuille_error(ny: usize, tau: f64) -> f64 {
     relative_l2(&profile, &exact)
 }
 
+/// The scalar reference and the default (fastest) kernel.
+const KERNELS: [Option<Variant>; 2] = [Some(Variant::Reference), None];
+
 fn check_poiseuille(tau: f64) {
+    for kernel in KERNELS {
+        check_poiseuille_with(tau, kernel);
+    }
+}
+
+fn check_poiseuille_with(tau: f64, kernel: Option<Variant>) {
     let grids = [16, 32, 64];
-    let errors: Vec<f64> = grids.iter().map(|&ny| poiseuille_error(ny, tau)).collect();
-    eprintln!("Poiseuille τ = {tau}: ny {grids:?} → L² errors {errors:?}");
+    let errors: Vec<f64> = grids
+        .iter()
+        .map(|&ny| poiseuille_error(ny, tau, kernel))
+        .collect();
+    eprintln!("Poiseuille τ = {tau}, kernel {kernel:?}: ny {grids:?} → L² errors {errors:?}");
     assert!(
         errors[1] <= 2e-3,
         "τ = {tau}: error {:.3e} at ny = 32 exceeds 0.2%",
@@ -77,6 +90,12 @@ fn poiseuille_tau_1_0_matches_the_parabola_at_second_order() {
 
 #[test]
 fn couette_profile_is_linear_to_round_off() {
+    for kernel in KERNELS {
+        couette_with(kernel);
+    }
+}
+
+fn couette_with(kernel: Option<Variant>) {
     let (ny, tau, u_wall) = (32, 0.8, 0.01);
     let exact: Vec<f64> = (0..ny)
         .map(|j| u_wall * (j as f64 + 0.5) / ny as f64)
@@ -93,6 +112,7 @@ fn couette_profile_is_linear_to_round_off() {
             .collect(),
         uy: vec![0.0; NX * ny],
     };
+    config.kernel = kernel;
     let mut sim = Simulation::new(config).unwrap();
     run_to_steady(&mut sim, 1e-14, 2_000_000);
     for (j, &u) in exact.iter().enumerate() {

@@ -19,6 +19,14 @@ fn random_flow(nx: usize, ny: usize, boundaries: Boundaries, seed: u64) -> Confi
 }
 
 fn assert_mass_conserved(config: Config) {
+    for kernel in [Some(lbrmt::Variant::Reference), None] {
+        let mut config = config.clone();
+        config.kernel = kernel;
+        assert_mass_conserved_with(config);
+    }
+}
+
+fn assert_mass_conserved_with(config: Config) {
     let mut sim = Simulation::new(config).unwrap();
     let m0 = sim.total_mass();
     for _ in 0..10 {
@@ -56,6 +64,14 @@ fn closed_box_conserves_mass() {
 /// Checked on the accumulated gain, P(n) − P(0) = n ΣF, so that the round-off of one
 /// step's sums (≈ 1e-14 of Σρu) does not swamp a single step's gain.
 fn assert_momentum_gain(config: Config, total_force: [f64; 2]) {
+    for kernel in [Some(lbrmt::Variant::Reference), None] {
+        let mut config = config.clone();
+        config.kernel = kernel;
+        assert_momentum_gain_with(config, total_force);
+    }
+}
+
+fn assert_momentum_gain_with(config: Config, total_force: [f64; 2]) {
     let mut sim = Simulation::new(config).unwrap();
     let start = sim.total_momentum();
     for n in 1..=300 {

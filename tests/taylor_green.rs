@@ -47,7 +47,15 @@ fn amplitude(sim: &Simulation, mode_x: &[f64], mode_y: &[f64]) -> f64 {
 
 #[test]
 fn velocity_amplitude_decays_at_two_nu_k_squared() {
-    let (config, mode_x, mode_y) = vortex();
+    // The scalar reference and the default (fastest) kernel.
+    for kernel in [Some(lbrmt::Variant::Reference), None] {
+        decay_rate_with(kernel);
+    }
+}
+
+fn decay_rate_with(kernel: Option<lbrmt::Variant>) {
+    let (mut config, mode_x, mode_y) = vortex();
+    config.kernel = kernel;
     let mut sim = Simulation::new(config).unwrap();
     let a0 = amplitude(&sim, &mode_x, &mode_y);
     assert!((a0 - U0).abs() < 1e-12, "initial amplitude {a0}");
@@ -67,7 +75,7 @@ fn velocity_amplitude_decays_at_two_nu_k_squared() {
     let rate = -slope(&t, &log_a);
     let err = (rate - expected).abs() / expected;
     eprintln!(
-        "Taylor–Green: fitted rate {rate:.6e}, 2νk² = {expected:.6e}, relative error {err:.2e}, {} steps",
+        "Taylor–Green, kernel {kernel:?}: fitted rate {rate:.6e}, 2νk² = {expected:.6e}, relative error {err:.2e}, {} steps",
         sim.steps()
     );
     assert!(
