@@ -25,9 +25,37 @@ pub fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, usize::from)
 }
 
+/// `items` joined by ", ", wrapped before `width` columns, continuation lines indented
+/// by `indent` spaces.
+fn wrap_list(items: &[String], indent: usize, width: usize) -> String {
+    let mut out = String::new();
+    let mut column = indent;
+    for (k, item) in items.iter().enumerate() {
+        let piece = if k + 1 < items.len() {
+            format!("{item},")
+        } else {
+            item.clone()
+        };
+        if k > 0 {
+            if column + 1 + piece.len() > width {
+                out.push('\n');
+                out.push_str(&" ".repeat(indent));
+                column = indent;
+            } else {
+                out.push(' ');
+                column += 1;
+            }
+        }
+        out.push_str(&piece);
+        column += piece.len();
+    }
+    out
+}
+
 /// A human-readable report of the build.
 pub fn report() -> String {
     let variants: Vec<_> = Variant::all().iter().map(|v| v.name()).collect();
+    let variants = vec![wrap_list(&variants, 17, 100)];
     format!(
         "lbrmt {VERSION}\n\
          target:          {} ({})\n\

@@ -1,0 +1,103 @@
+//! The `lbrmt` binary: `info`, `bench --json`, and the refusal of what is not there yet.
+
+use std::process::Command;
+
+fn lbrmt(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_lbrmt"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+#[test]
+fn info_lists_every_variant_and_the_compiled_features() {
+    let out = lbrmt(&["info"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for v in lbrmt::Variant::all() {
+        assert!(
+            text.contains(&v.name()),
+            "{} missing from:\n{text}",
+            v.name()
+        );
+    }
+    assert_eq!(
+        text.contains("avx512f"),
+        cfg!(target_feature = "avx512f"),
+        "{text}"
+    );
+    assert_eq!(
+        text.contains(" avx2 "),
+        cfg!(target_feature = "avx2"),
+        "{text}"
+    );
+    assert!(text.contains(env!("CARGO_PKG_VERSION")));
+}
+
+#[test]
+fn bench_json_rows_are_consistent_with_the_roofline_they_cite() {
+    let dir = std::env::temp_dir().join(format!("lbrmt-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("bench.json");
+    let out = lbrmt(&[
+        "bench",
+        "--sizes",
+        "40x24",
+        "--kernels",
+        "fused-f64x8/uniform,reference",
+        "--threads",
+        "1",
+        "--min-time",
+        "0.05",
+        "--repeats",
+        "1",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let copy = rows
+        .iter()
+        .find(|r| r["kernel"] == "stream-copy")
+        .expect("a roofline row");
+    let roofline_mlups = copy["gbps"].as_f64().unwrap() * 1e3 / 144.0;
+    let measured: Vec<_> = rows
+        .iter()
+        .filter(|r| r["kernel"] != "stream-copy")
+        .collect();
+    assert_eq!(measured.len(), 2);
+    for r in measured {
+        let mlups = r["mlups"].as_f64().unwrap();
+        assert!(mlups > 0.0);
+        assert_eq!(
+            (r["nx"].as_u64(), r["ny"].as_u64(), r["threads"].as_u64()),
+            (Some(40), Some(24), Some(1))
+        );
+        assert!((r["gbps"].as_f64().unwrap() - mlups * 0.144).abs() < 1e-9 * mlups);
+        let pct = 100.0 * mlups / roofline_mlups;
+        assert!((r["roofline_pct"].as_f64().unwrap() - pct).abs() < 1e-9 * pct);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bench_refuses_unknown_kernels_and_bad_sizes_with_exit_code_2() {
+    let out = lbrmt(&["bench", "--kernels", "fused-f64x16/uniform"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("fused-f64x16/uniform"));
+    let out = lbrmt(&["bench", "--sizes", "300by100"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--sizes"));
+}
+
+#[test]
+fn run_says_it_is_not_available_yet() {
+    let out = lbrmt(&["run", "sheet"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not available yet"));
+}
