@@ -55,7 +55,7 @@ fn wrap_list(items: &[String], indent: usize, width: usize) -> String {
 /// A human-readable report of the build.
 pub fn report() -> String {
     let variants: Vec<_> = Variant::all().iter().map(|v| v.name()).collect();
-    let variants = vec![wrap_list(&variants, 17, 100)];
+    let variants = wrap_list(&variants, 17, 100);
     format!(
         "lbrmt {VERSION}\n\
          target:          {} ({})\n\
@@ -66,6 +66,6 @@ pub fn report() -> String {
         std::env::consts::OS,
         vector_features().join(" "),
         cores(),
-        variants.join(", "),
+        variants,
     )
 }
