@@ -2,9 +2,9 @@
 //! whole grid, then moments, then equilibrium and collision, each as its own sweep.
 
 use crate::boundary::{copy_periodic_x_row, fold_periodic_x_row};
-use crate::lattice::{Lattice, Shape};
+use crate::lattice::{HALO, Lattice, Shape};
 use crate::team::Team;
-use crate::tiles::{InPlaceTile, Tiling, for_each_tile, for_each_tile_in_place};
+use crate::tiles::{TileRows, Tiling, for_each_tile, tile_rows};
 use lbrmt_kernels::Specialisation;
 use lbrmt_kernels::d2q9::{CX, CY, OPP, Q};
 use lbrmt_kernels::fused::{self, InPlaceRow, Row, Stores, Width};
@@ -163,36 +163,32 @@ pub(crate) fn fused_step(
     coefficients: &Coefficients,
     periodic_x: bool,
 ) {
-    let view = lattice.step_view();
-    for_each_tile(view, tiling, team, |shared, mut tile| {
-        let shape = shared.shape;
+    let v = lattice.step_view();
+    let shape = v.shape;
+    let (src, fx, fy, labels) = (v.src, v.fx, v.fy, v.labels);
+    let tiles = tile_rows(v.dst, [0; Q], (v.rho, v.ux, v.uy), shape, tiling);
+    for_each_tile(tiles, shape.ny, team, |mut tile| {
         for j in tile.rows.clone() {
             let global = shape.row(j as isize);
-            let local = tile.local_row(shape, j);
+            let padded = tile.padded_row_start(shape, j);
+            let local = padded + HALO..padded + HALO + shape.nx;
             let src: [&[f64]; Q] = std::array::from_fn(|q| {
                 let start = shape.idx(-CX[q] as isize, j as isize - CY[q] as isize);
-                &shared.src[q][start..start + shape.nx]
+                &src[q][start..start + shape.nx]
             });
-            let (force, relaxation) = coefficients_for(
-                coefficients,
-                specialisation,
-                shared.fx,
-                shared.fy,
-                shared.labels,
-                global,
-            );
+            let (force, relaxation) =
+                coefficients_for(coefficients, specialisation, fx, fy, labels, global);
             let row = Row {
                 src,
-                dst: rows_mut(&mut tile.dst, local.clone()),
+                dst: rows_mut(&mut tile.arrays, local.clone()),
                 rho: &mut tile.rho[local.clone()],
                 ux: &mut tile.ux[local.clone()],
-                uy: &mut tile.uy[local.clone()],
+                uy: &mut tile.uy[local],
             };
             fused::fused_row(width, stores, row, force, relaxation);
             if periodic_x {
-                let start = local.start - crate::lattice::HALO;
-                for (q, f) in tile.dst.iter_mut().enumerate() {
-                    copy_periodic_x_row(&mut f[start..start + shape.stride], shape.nx, q);
+                for (q, f) in tile.arrays.iter_mut().enumerate() {
+                    copy_periodic_x_row(&mut f[padded..padded + shape.stride], shape.nx, q);
                 }
             }
         }
@@ -241,10 +237,17 @@ pub(crate) fn in_place_step(
         ),
         InPlaceStep::Local => (std::array::from_fn(|q| perm[OPP[q]]), perm, [(0, 0); Q]),
     };
-    let row_shifts = shift.map(|(_, sy)| sy);
-    for_each_tile_in_place(view, row_shifts, tiling, team, |shared, tile| {
-        let shape = shared.shape;
-        let InPlaceTile {
+    let shape = view.shape;
+    let (fx, fy, labels) = (view.fx, view.fy, view.labels);
+    let tiles = tile_rows(
+        view.arrays,
+        shift.map(|(_, sy)| sy),
+        (view.rho, view.ux, view.uy),
+        shape,
+        tiling,
+    );
+    for_each_tile(tiles, shape.ny, team, |tile| {
+        let TileRows {
             rows,
             mut arrays,
             rho,
@@ -253,23 +256,17 @@ pub(crate) fn in_place_step(
         } = tile;
         for j in rows.clone() {
             let global = shape.row(j as isize);
-            let local = (j - rows.start) * shape.stride + crate::lattice::HALO;
+            let padded = (j - rows.start) * shape.stride;
+            let local = padded + HALO;
             if periodic_x && kind == InPlaceStep::Local {
-                let start = local - crate::lattice::HALO;
-                let mut padded = arrays.iter_mut();
-                let mut padded: [&mut [f64]; Q] = std::array::from_fn(|_| {
-                    &mut padded.next().expect("nine arrays")[start..start + shape.stride]
+                let mut it = arrays.iter_mut();
+                let mut row: [&mut [f64]; Q] = std::array::from_fn(|_| {
+                    &mut it.next().expect("nine arrays")[padded..padded + shape.stride]
                 });
-                fold_periodic_x_row(&mut padded, &perm, shape.nx, j, shape.ny);
+                fold_periodic_x_row(&mut row, &perm, shape.nx, j, shape.ny);
             }
-            let (force, relaxation) = coefficients_for(
-                coefficients,
-                specialisation,
-                shared.fx,
-                shared.fy,
-                shared.labels,
-                global,
-            );
+            let (force, relaxation) =
+                coefficients_for(coefficients, specialisation, fx, fy, labels, global);
             let mut it = arrays.iter_mut().zip(shift);
             let row_arrays: [&mut [f64]; Q] = std::array::from_fn(|_| {
                 let (a, (sx, _)) = it.next().expect("nine arrays");
@@ -287,10 +284,9 @@ pub(crate) fn in_place_step(
             };
             fused::fused_row_in_place(width, row, force, relaxation);
             if periodic_x && kind == InPlaceStep::Local {
-                let start = local - crate::lattice::HALO;
                 for (a, array) in arrays.iter_mut().enumerate() {
                     copy_periodic_x_row(
-                        &mut array[start..start + shape.stride],
+                        &mut array[padded..padded + shape.stride],
                         shape.nx,
                         held_by[a],
                     );

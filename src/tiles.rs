@@ -7,7 +7,7 @@
 //! finds its rows in its own L2 from the step before (work stealing would scatter them).
 
 use crate::error::{Error, Result};
-use crate::lattice::{InPlaceView, Shape, StepView};
+use crate::lattice::Shape;
 use crate::team::{Dismiss, Team};
 use lbrmt_kernels::d2q9::Q;
 use std::ops::Range;
@@ -144,30 +144,22 @@ impl Workers {
     }
 }
 
-/// What every tile reads: the source buffer and the per-node coefficients.
-pub(crate) struct Shared<'a> {
-    pub shape: Shape,
-    pub src: [&'a [f64]; Q],
-    pub fx: &'a [f64],
-    pub fy: &'a [f64],
-    pub labels: &'a [u8],
-}
-
-/// What one tile writes: its rows of the destination buffer and of ρ, u. Each slice
-/// starts at the first halo node of row `rows.start` and spans whole padded rows.
+/// What one tile writes: its rows of the nine population arrays (of the destination
+/// buffer, or of the single buffer of an in-place step) and of ρ, u. Each slice starts
+/// at the first halo node of row `rows.start` (shifted by the array's row shift) and
+/// spans whole padded rows.
 pub(crate) struct TileRows<'a> {
     pub rows: Range<usize>,
-    pub dst: [&'a mut [f64]; Q],
+    pub arrays: [&'a mut [f64]; Q],
     pub rho: &'a mut [f64],
     pub ux: &'a mut [f64],
     pub uy: &'a mut [f64],
 }
 
 impl TileRows<'_> {
-    /// Range of the interior nodes of row `j` within this tile's slices.
-    pub fn local_row(&self, shape: Shape, j: usize) -> Range<usize> {
-        let start = (j - self.rows.start) * shape.stride + crate::lattice::HALO;
-        start..start + shape.nx
+    /// Start, within this tile's slices, of the padded row `j` (its first halo node).
+    pub fn padded_row_start(&self, shape: Shape, j: usize) -> usize {
+        (j - self.rows.start) * shape.stride
     }
 }
 
@@ -191,78 +183,51 @@ fn split_by_tiles<'a>(
     out
 }
 
-/// Runs `work` on every tile of `view`, the team's members each taking a contiguous run
-/// of tiles.
-pub(crate) fn for_each_tile(
-    view: StepView<'_>,
-    tiling: &Tiling,
-    team: &Team,
-    work: impl Fn(&Shared<'_>, TileRows<'_>) + Sync,
-) {
-    let shape = view.shape;
-    let shared = Shared {
-        shape,
-        src: view.src,
-        fx: view.fx,
-        fy: view.fy,
-        labels: view.labels,
-    };
-    let mut dst: Vec<std::vec::IntoIter<&mut [f64]>> = view
-        .dst
-        .into_iter()
-        .map(|a| split_by_tiles(a, shape, tiling, 0).into_iter())
-        .collect();
-    let (mut rho, mut ux, mut uy) = split_fields(view.rho, view.ux, view.uy, shape, tiling);
-    let tiles: Vec<TileRows<'_>> = tiling
-        .tiles()
-        .map(|rows| TileRows {
-            rows,
-            dst: std::array::from_fn(|q| dst[q].next().expect("one slice per tile")),
-            rho: rho.next().expect("one slice per tile"),
-            ux: ux.next().expect("one slice per tile"),
-            uy: uy.next().expect("one slice per tile"),
-        })
-        .collect();
-
-    run_groups(
-        tiles,
-        |t| t.rows.start,
-        shape.ny,
-        team,
-        |tile| work(&shared, tile),
-    );
-}
-
-type FieldTiles<'a> = std::vec::IntoIter<&'a mut [f64]>;
-
-fn split_fields<'a>(
-    rho: &'a mut [f64],
-    ux: &'a mut [f64],
-    uy: &'a mut [f64],
+/// The per-tile slices of the nine population arrays, array `a` shifted by
+/// `row_shifts[a]` rows, and of the fields.
+pub(crate) fn tile_rows<'a>(
+    arrays: [&'a mut [f64]; Q],
+    row_shifts: [isize; Q],
+    (rho, ux, uy): (&'a mut [f64], &'a mut [f64], &'a mut [f64]),
     shape: Shape,
     tiling: &Tiling,
-) -> (FieldTiles<'a>, FieldTiles<'a>, FieldTiles<'a>) {
-    (
-        split_by_tiles(rho, shape, tiling, 0).into_iter(),
-        split_by_tiles(ux, shape, tiling, 0).into_iter(),
-        split_by_tiles(uy, shape, tiling, 0).into_iter(),
-    )
+) -> Vec<TileRows<'a>> {
+    let mut arrays: Vec<std::vec::IntoIter<&mut [f64]>> = arrays
+        .into_iter()
+        .zip(row_shifts)
+        .map(|(a, shift)| split_by_tiles(a, shape, tiling, shift).into_iter())
+        .collect();
+    let mut fields = [rho, ux, uy].map(|f| split_by_tiles(f, shape, tiling, 0).into_iter());
+    tiling
+        .tiles()
+        .map(|rows| {
+            let next =
+                |it: &mut std::vec::IntoIter<&'a mut [f64]>| it.next().expect("one slice per tile");
+            TileRows {
+                rows,
+                arrays: std::array::from_fn(|a| next(&mut arrays[a])),
+                rho: next(&mut fields[0]),
+                ux: next(&mut fields[1]),
+                uy: next(&mut fields[2]),
+            }
+        })
+        .collect()
 }
 
-/// Hands each team member a contiguous run of `tiles` with balanced row counts.
-fn run_groups<T: Send>(
-    tiles: Vec<T>,
-    first_row: impl Fn(&T) -> usize,
+/// Runs `work` on every tile, the team's members each taking a contiguous run of tiles
+/// with balanced row counts.
+pub(crate) fn for_each_tile(
+    tiles: Vec<TileRows<'_>>,
     ny: usize,
     team: &Team,
-    work: impl Fn(T) + Sync,
+    work: impl Fn(TileRows<'_>) + Sync,
 ) {
     let threads = team.members().min(tiles.len()).max(1);
-    let groups: Vec<Mutex<Vec<T>>> = (0..team.members())
+    let groups: Vec<Mutex<Vec<TileRows<'_>>>> = (0..team.members())
         .map(|_| Mutex::new(Vec::new()))
         .collect();
     for tile in tiles {
-        let g = (first_row(&tile) * threads) / ny.max(1);
+        let g = (tile.rows.start * threads) / ny.max(1);
         groups[g].lock().expect("not shared yet").push(tile);
     }
     team.run(&|k| {
@@ -271,66 +236,6 @@ fn run_groups<T: Send>(
             work(tile);
         }
     });
-}
-
-/// What one tile of an in-place step writes: array `a`'s slice starts at the first halo
-/// node of row `rows.start + row_shifts[a]` and spans whole padded rows.
-pub(crate) struct InPlaceTile<'a> {
-    pub rows: Range<usize>,
-    pub arrays: [&'a mut [f64]; Q],
-    pub rho: &'a mut [f64],
-    pub ux: &'a mut [f64],
-    pub uy: &'a mut [f64],
-}
-
-/// What every tile of an in-place step reads.
-pub(crate) struct InPlaceShared<'a> {
-    pub shape: Shape,
-    pub fx: &'a [f64],
-    pub fy: &'a [f64],
-    pub labels: &'a [u8],
-}
-
-/// Runs `work` on every tile of an in-place step; array `a` is split with the row shift
-/// `row_shifts[a]` (the rows its populations are read from and written to).
-pub(crate) fn for_each_tile_in_place(
-    view: InPlaceView<'_>,
-    row_shifts: [isize; Q],
-    tiling: &Tiling,
-    team: &Team,
-    work: impl Fn(&InPlaceShared<'_>, InPlaceTile<'_>) + Sync,
-) {
-    let shape = view.shape;
-    let shared = InPlaceShared {
-        shape,
-        fx: view.fx,
-        fy: view.fy,
-        labels: view.labels,
-    };
-    let mut arrays: Vec<std::vec::IntoIter<&mut [f64]>> = view
-        .arrays
-        .into_iter()
-        .zip(row_shifts)
-        .map(|(a, shift)| split_by_tiles(a, shape, tiling, shift).into_iter())
-        .collect();
-    let (mut rho, mut ux, mut uy) = split_fields(view.rho, view.ux, view.uy, shape, tiling);
-    let tiles: Vec<InPlaceTile<'_>> = tiling
-        .tiles()
-        .map(|rows| InPlaceTile {
-            rows,
-            arrays: std::array::from_fn(|a| arrays[a].next().expect("one slice per tile")),
-            rho: rho.next().expect("one slice per tile"),
-            ux: ux.next().expect("one slice per tile"),
-            uy: uy.next().expect("one slice per tile"),
-        })
-        .collect();
-    run_groups(
-        tiles,
-        |t| t.rows.start,
-        shape.ny,
-        team,
-        |tile| work(&shared, tile),
-    );
 }
 
 #[cfg(test)]

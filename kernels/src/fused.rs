@@ -52,6 +52,31 @@ pub struct Row<'a> {
     pub uy: &'a mut [f64],
 }
 
+/// Calls `$call` with the force and relaxation resolved to the concrete types that the
+/// row loop is compiled for (one monomorphised loop per combination).
+macro_rules! with_coefficients {
+    ($force:expr, $relaxation:expr, |$f:ident, $r:ident| $call:expr) => {
+        match ($force, $relaxation) {
+            (Force::Uniform { fx, fy }, Relaxation::Uniform(omega)) => {
+                let ($f, $r) = (&UniformForce(fx, fy), &UniformOmega(omega));
+                $call
+            }
+            (Force::Uniform { fx, fy }, Relaxation::ByLabel { labels, omega }) => {
+                let ($f, $r) = (&UniformForce(fx, fy), &LabelOmega { labels, omega });
+                $call
+            }
+            (Force::Field { fx, fy }, Relaxation::Uniform(omega)) => {
+                let ($f, $r) = (&FieldForce(fx, fy), &UniformOmega(omega));
+                $call
+            }
+            (Force::Field { fx, fy }, Relaxation::ByLabel { labels, omega }) => {
+                let ($f, $r) = (&FieldForce(fx, fy), &LabelOmega { labels, omega });
+                $call
+            }
+        }
+    };
+}
+
 /// Whether streaming stores are available in this build.
 pub const STREAMING_AVAILABLE: bool = cfg!(all(target_arch = "x86_64", target_feature = "avx"));
 
@@ -67,36 +92,7 @@ pub fn fused_row(
     force: Force<'_>,
     relaxation: Relaxation<'_>,
 ) {
-    match (force, relaxation) {
-        (Force::Uniform { fx, fy }, Relaxation::Uniform(omega)) => by_width(
-            width,
-            stores,
-            row,
-            &UniformForce(fx, fy),
-            &UniformOmega(omega),
-        ),
-        (Force::Uniform { fx, fy }, Relaxation::ByLabel { labels, omega }) => by_width(
-            width,
-            stores,
-            row,
-            &UniformForce(fx, fy),
-            &LabelOmega { labels, omega },
-        ),
-        (Force::Field { fx, fy }, Relaxation::Uniform(omega)) => by_width(
-            width,
-            stores,
-            row,
-            &FieldForce(fx, fy),
-            &UniformOmega(omega),
-        ),
-        (Force::Field { fx, fy }, Relaxation::ByLabel { labels, omega }) => by_width(
-            width,
-            stores,
-            row,
-            &FieldForce(fx, fy),
-            &LabelOmega { labels, omega },
-        ),
-    }
+    with_coefficients!(force, relaxation, |f, r| by_width(width, stores, row, f, r));
 }
 
 /// Copies `src` into `dst` (equal lengths, `dst` 64-byte aligned) with streaming stores
@@ -187,26 +183,9 @@ pub fn fused_row_in_place(
     force: Force<'_>,
     relaxation: Relaxation<'_>,
 ) {
-    match (force, relaxation) {
-        (Force::Uniform { fx, fy }, Relaxation::Uniform(omega)) => {
-            in_place_by_width(width, row, &UniformForce(fx, fy), &UniformOmega(omega))
-        }
-        (Force::Uniform { fx, fy }, Relaxation::ByLabel { labels, omega }) => in_place_by_width(
-            width,
-            row,
-            &UniformForce(fx, fy),
-            &LabelOmega { labels, omega },
-        ),
-        (Force::Field { fx, fy }, Relaxation::Uniform(omega)) => {
-            in_place_by_width(width, row, &FieldForce(fx, fy), &UniformOmega(omega))
-        }
-        (Force::Field { fx, fy }, Relaxation::ByLabel { labels, omega }) => in_place_by_width(
-            width,
-            row,
-            &FieldForce(fx, fy),
-            &LabelOmega { labels, omega },
-        ),
-    }
+    with_coefficients!(force, relaxation, |f, r| in_place_by_width(
+        width, row, f, r
+    ));
 }
 
 fn in_place_by_width<F: ForceAt, R: OmegaAt>(
