@@ -9,6 +9,7 @@ pub mod d2q9;
 pub mod fused;
 pub mod lanes;
 pub mod reference;
+pub mod stress;
 pub mod variant;
 
 pub use variant::{Specialisation, Variant};

@@ -1,0 +1,298 @@
+//! Compressible neo-Hookean Cauchy stress at cell faces (SPEC §4 step 5), from the
+//! gradient of the displacement d = x − ξ.
+//!
+//! With ∇ξ = I − ∇d, the deformation gradient is F = (∇ξ)⁻¹, J = det F, B = F Fᵀ in plane
+//! strain (B_zz = 1, tr B = B_xx + B_yy + 1), and
+//!
+//! ```text
+//! σ = G J^(−5/3) (B − (tr B / 3) I) + κ (J − 1) I          (thesis Eq. 1.4)
+//! ```
+//!
+//! The scalar [`cauchy_stress`] is the reference; [`stress_faces`] evaluates many faces
+//! at once in `wide` lanes and is held to it by the tests within [`LANE_ULPS`].
+//! J^(−5/3) is formed as 1 / (J ∛J²) from a cube root, not from `powf`.
+
+use crate::fused::Width;
+use crate::lanes::Lanes;
+use wide::{f64x4, f64x8};
+
+/// The gradient of d at a face: `[∂dₓ/∂x, ∂dₓ/∂y, ∂d_y/∂x, ∂d_y/∂y]`.
+pub type DisplacementGradient = [f64; 4];
+
+/// The in-plane Cauchy stress `[σ_xx, σ_xy, σ_yy]`.
+pub type Stress = [f64; 3];
+
+/// A compressible neo-Hookean material in lattice units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// Shear modulus G (per unit density: G/ρ).
+    pub shear_modulus: f64,
+    /// Bulk modulus κ (per unit density).
+    pub bulk_modulus: f64,
+}
+
+/// The bound on the distance between [`stress_faces`] (any width) and [`cauchy_stress`],
+/// in ulps of the face's largest stress component, for 0.3 < J < 3. The lanes repeat the
+/// reference's operations, so only `wide`'s cube root (≈ 1 ulp from libm's) separates
+/// them, amplified where the shear and pressure terms cancel;
+/// `stress::tests::lanes_agree_with_the_reference_on_random_deformations` measured a
+/// worst case of 6 ulps over 20 011 random deformations with |∇d| < 0.8 (`cargo test
+/// --release -p lbrmt-kernels stress -- --nocapture`).
+pub const LANE_ULPS: f64 = 8.0;
+
+/// The stress of one face, plainly written: the reference.
+pub fn cauchy_stress(grad_d: DisplacementGradient, m: Material) -> Stress {
+    let [dxx, dxy, dyx, dyy] = grad_d;
+    // ∇ξ = [[a, b], [c, d]] = I − ∇d.
+    let (a, b, c, d) = (1.0 - dxx, -dxy, -dyx, 1.0 - dyy);
+    // J = det F = 1 / det ∇ξ, and F = adj(∇ξ) J.
+    let j = 1.0 / (a * d - b * c);
+    let (f00, f01, f10, f11) = (d * j, -b * j, -c * j, a * j);
+    let bxx = f00 * f00 + f01 * f01;
+    let bxy = f00 * f10 + f01 * f11;
+    let byy = f10 * f10 + f11 * f11;
+    let third_trace = (bxx + byy + 1.0) / 3.0;
+    let cbrt_j = j.cbrt();
+    let g = m.shear_modulus / (j * cbrt_j * cbrt_j);
+    let pressure = m.bulk_modulus * (j - 1.0);
+    [
+        g * (bxx - third_trace) + pressure,
+        g * bxy,
+        g * (byy - third_trace) + pressure,
+    ]
+}
+
+/// Lanes with a cube root.
+trait CubeRoot: Lanes {
+    fn cube_root(self) -> Self;
+}
+
+impl CubeRoot for f64 {
+    #[inline(always)]
+    fn cube_root(self) -> Self {
+        self.cbrt()
+    }
+}
+
+impl CubeRoot for f64x4 {
+    #[inline(always)]
+    fn cube_root(self) -> Self {
+        self.cbrt()
+    }
+}
+
+impl CubeRoot for f64x8 {
+    #[inline(always)]
+    fn cube_root(self) -> Self {
+        self.cbrt()
+    }
+}
+
+#[inline(always)]
+fn stress_pack<V: CubeRoot>(g: [V; 4], m: Material) -> [V; 3] {
+    let one = V::splat(1.0);
+    let [dxx, dxy, dyx, dyy] = g;
+    let (a, b, c, d) = (one - dxx, -dxy, -dyx, one - dyy);
+    // The reference's operations in its order, without FMA: only the cube root differs.
+    let j = one / (a * d - b * c);
+    let (f00, f01, f10, f11) = (d * j, -b * j, -c * j, a * j);
+    let bxx = f00 * f00 + f01 * f01;
+    let bxy = f00 * f10 + f01 * f11;
+    let byy = f10 * f10 + f11 * f11;
+    let third_trace = (bxx + byy + one) / V::splat(3.0);
+    let cbrt_j = j.cube_root();
+    let shear = V::splat(m.shear_modulus) / (j * cbrt_j * cbrt_j);
+    let pressure = V::splat(m.bulk_modulus) * (j - one);
+    [
+        shear * (bxx - third_trace) + pressure,
+        shear * bxy,
+        shear * (byy - third_trace) + pressure,
+    ]
+}
+
+fn stress_run<V: CubeRoot>(grad: [&[f64]; 4], out: [&mut [f64]; 3], m: Material) {
+    let n = out[0].len();
+    let grad = grad.map(|g| &g[..n]);
+    let [sxx, sxy, syy] = out;
+    let (sxy, syy) = (&mut sxy[..n], &mut syy[..n]);
+    let mut k = 0;
+    while k + V::WIDTH <= n {
+        let s = stress_pack::<V>(grad.map(|g| V::load(g, k)), m);
+        s[0].store(sxx, k);
+        s[1].store(sxy, k);
+        s[2].store(syy, k);
+        k += V::WIDTH;
+    }
+    while k < n {
+        let s = stress_pack::<f64>(grad.map(|g| g[k]), m);
+        (sxx[k], sxy[k], syy[k]) = (s[0], s[1], s[2]);
+        k += 1;
+    }
+}
+
+/// The stress of `n` faces (`n` = the outputs' length), given their displacement
+/// gradients as four arrays (`∂dₓ/∂x, ∂dₓ/∂y, ∂d_y/∂x, ∂d_y/∂y`), written to
+/// `[σ_xx, σ_xy, σ_yy]`, `width` faces per instruction.
+///
+/// # Panics
+/// If any slice is shorter than the outputs.
+pub fn stress_faces(width: Width, grad: [&[f64]; 4], out: [&mut [f64]; 3], m: Material) {
+    match width {
+        Width::Scalar => stress_run::<f64>(grad, out, m),
+        Width::X4 => stress_run::<f64x4>(grad, out, m),
+        Width::X8 => stress_run::<f64x8>(grad, out, m),
+    }
+}
+
+/// The displacement gradient at the x-face (i − ½, j) from the 2 × 3 block of nodes
+/// around it (thesis Eqs. 2.13–2.14): `rows[r][c]` is node (i − 1 + c, j − 1 + r) of one
+/// component. The normal derivative is the difference across the face, the tangential
+/// one the average of the two centred differences beside it.
+pub fn x_face_gradient(dx: [[f64; 2]; 3], dy: [[f64; 2]; 3]) -> DisplacementGradient {
+    let normal = |r: [[f64; 2]; 3]| r[1][1] - r[1][0];
+    let tangential = |r: [[f64; 2]; 3]| (r[2][1] + r[2][0] - r[0][1] - r[0][0]) / 4.0;
+    [normal(dx), tangential(dx), normal(dy), tangential(dy)]
+}
+
+/// The displacement gradient at the y-face (i, j − ½) from the 3 × 2 block of nodes
+/// around it (thesis Eqs. 2.15–2.16): `cols[c][r]` is node (i − 1 + c, j − 1 + r).
+pub fn y_face_gradient(dx: [[f64; 2]; 3], dy: [[f64; 2]; 3]) -> DisplacementGradient {
+    let normal = |c: [[f64; 2]; 3]| c[1][1] - c[1][0];
+    let tangential = |c: [[f64; 2]; 3]| (c[2][1] + c[2][0] - c[0][1] - c[0][0]) / 4.0;
+    [tangential(dx), normal(dx), tangential(dy), normal(dy)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agreement::ulp;
+
+    const M: Material = Material {
+        shear_modulus: 1e-3,
+        bulk_modulus: 3e-3,
+    };
+
+    /// d = x − ξ(x) for ξ(x) = Rᵀ (x − t): a rigid motion of the reference configuration.
+    fn rigid_d(theta: f64, t: [f64; 2], x: f64, y: f64) -> [f64; 2] {
+        let (s, c) = theta.sin_cos();
+        let (px, py) = (x - t[0], y - t[1]);
+        [x - (c * px + s * py), y - (-s * px + c * py)]
+    }
+
+    #[test]
+    fn rigid_motions_carry_no_stress_at_any_face() {
+        for (theta, t) in [
+            (0.0, [3.2, -1.7]),
+            (0.3, [0.0, 0.0]),
+            (-2.1, [10.5, 4.25]),
+            (1.5, [-0.5, 7.0]),
+        ] {
+            for (i, j) in [(5.0, 7.0), (120.0, 33.0), (0.0, 0.0)] {
+                let node = |di: f64, dj: f64, comp: usize| {
+                    rigid_d(theta, t, i + di + 0.5, j + dj + 0.5)[comp]
+                };
+                let block = |comp: usize, xface: bool| -> [[f64; 2]; 3] {
+                    std::array::from_fn(|a| {
+                        std::array::from_fn(|b| {
+                            let (di, dj) = if xface {
+                                (b as f64 - 1.0, a as f64 - 1.0)
+                            } else {
+                                (a as f64 - 1.0, b as f64 - 1.0)
+                            };
+                            node(di, dj, comp)
+                        })
+                    })
+                };
+                for xface in [true, false] {
+                    let g = if xface {
+                        x_face_gradient(block(0, true), block(1, true))
+                    } else {
+                        y_face_gradient(block(0, false), block(1, false))
+                    };
+                    let s = cauchy_stress(g, M);
+                    for v in s {
+                        assert!(
+                            v.abs() <= 1e-13 * M.shear_modulus,
+                            "θ {theta}, t {t:?}, x-face {xface}: σ = {s:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn simple_shear_gives_g_gamma() {
+        for gamma in [1e-6, 1e-3, 0.1, 0.5] {
+            // ξ = (x − γ y, y): d = (γ y, 0), ∇d = [[0, γ], [0, 0]].
+            let s = cauchy_stress([0.0, gamma, 0.0, 0.0], M);
+            let expected = M.shear_modulus * gamma;
+            assert!(
+                (s[1] - expected).abs() <= 4.0 * ulp(expected),
+                "γ {gamma}: σ_xy {} vs {expected}",
+                s[1]
+            );
+            // The normal stresses of simple shear: σ_xx − σ_yy = G γ².
+            let diff = s[0] - s[2];
+            assert!((diff - M.shear_modulus * gamma * gamma).abs() <= 1e-12 * M.shear_modulus);
+        }
+    }
+
+    #[test]
+    fn uniform_dilation_gives_the_bulk_pressure_only() {
+        // ξ = x / λ: F = λ I, J = λ², B = λ² I, deviator of B ≠ 0 in plane strain because
+        // B_zz = 1: σ_xx = σ_yy = G J^(−5/3) (λ² − (2λ² + 1)/3) + κ (J − 1).
+        let lambda: f64 = 1.1;
+        let e = 1.0 - 1.0 / lambda;
+        let s = cauchy_stress([e, 0.0, 0.0, e], M);
+        let j = lambda * lambda;
+        let expected = M.shear_modulus * j.powf(-5.0 / 3.0) * (j - (2.0 * j + 1.0) / 3.0)
+            + M.bulk_modulus * (j - 1.0);
+        assert!(
+            (s[0] - expected).abs() <= 1e-14 * expected.abs(),
+            "{s:?} vs {expected}"
+        );
+        assert_eq!(s[0], s[2]);
+        assert!(s[1].abs() < 1e-20);
+    }
+
+    #[test]
+    fn lanes_agree_with_the_reference_on_random_deformations() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 20_011;
+        let mut grads: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(n));
+        while grads[0].len() < n {
+            let g: [f64; 4] = std::array::from_fn(|_| 1.6 * next() - 0.8);
+            let (a, b, c, d) = (1.0 - g[0], -g[1], -g[2], 1.0 - g[3]);
+            let j = 1.0 / (a * d - b * c);
+            if j > 0.3 && j < 3.0 {
+                for (k, v) in g.into_iter().enumerate() {
+                    grads[k].push(v);
+                }
+            }
+        }
+        let grad: [&[f64]; 4] = std::array::from_fn(|k| grads[k].as_slice());
+        let mut worst: f64 = 0.0;
+        for width in [Width::Scalar, Width::X4, Width::X8] {
+            let mut out = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+            let [a, b, c] = &mut out;
+            stress_faces(width, grad, [a, b, c], M);
+            for f in 0..n {
+                let reference = cauchy_stress(std::array::from_fn(|k| grads[k][f]), M);
+                let scale = reference.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                for (c, r) in reference.iter().enumerate() {
+                    let d = (out[c][f] - r).abs() / ulp(scale);
+                    worst = worst.max(d);
+                    assert!(d <= LANE_ULPS, "{width:?} face {f} component {c}: {d} ulps");
+                }
+            }
+        }
+        eprintln!("stress lanes vs reference: worst {worst} ulps of the largest component");
+    }
+}
