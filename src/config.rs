@@ -62,8 +62,10 @@ pub struct Config {
     pub labels: Vec<u8>,
     /// The four sides of the domain.
     pub boundaries: Boundaries,
-    /// The force density.
+    /// The force density driving the fluid (applied where there is no solid).
     pub forcing: Forcing,
+    /// Soft bodies (SPEC §4); empty for a pure fluid.
+    pub bodies: Vec<crate::solid::Body>,
     /// The state at t = 0.
     pub initial: Initial,
     /// Which kernel computes the step; `None` picks the fastest one that is correct for
@@ -90,6 +92,7 @@ impl Config {
             labels: Vec::new(),
             boundaries: Boundaries::periodic(),
             forcing: Forcing::Uniform([0.0, 0.0]),
+            bodies: Vec::new(),
             initial: Initial::Uniform {
                 rho: 1.0,
                 u: [0.0, 0.0],
@@ -163,6 +166,7 @@ impl Config {
                 check_field("force.y", fy, nodes, finite)?;
             }
         }
+        crate::solid::validate(&self.bodies, &self.boundaries, nodes)?;
         match &self.initial {
             Initial::Uniform { rho, u } => {
                 positive("initial.rho", *rho)?;

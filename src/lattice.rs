@@ -314,6 +314,14 @@ impl Lattice {
         self.field(field)[self.shape.idx(i, j)]
     }
 
+    /// The velocity (read) and the force density (written), borrowed at once: what the
+    /// solid step reads and writes between two LB steps.
+    pub fn velocity_and_force_mut(&mut self) -> ([&[f64]; 2], [&mut [f64]; 2]) {
+        let len = self.shape.len();
+        let [_, ux, uy, fx, fy] = split_arrays(&mut self.fields, &self.field_offsets, len);
+        ([&*ux, &*uy], [fx, fy])
+    }
+
     /// The material labels.
     pub fn labels(&self) -> &[u8] {
         &self.labels

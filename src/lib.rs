@@ -21,10 +21,12 @@
 pub mod bench;
 pub mod boundary;
 pub mod config;
+pub mod convergence;
 pub mod error;
 pub mod info;
 pub mod lattice;
 pub mod simulation;
+pub mod solid;
 mod step;
 pub mod team;
 pub mod tiles;
@@ -39,3 +41,4 @@ pub use config::{Config, Forcing, Initial};
 pub use error::{Error, Result};
 pub use lbrmt_kernels::{Specialisation, Variant};
 pub use simulation::{Grid, Simulation};
+pub use solid::{Body, BodyShape};

@@ -46,10 +46,31 @@ enum Command {
         #[arg(long)]
         no_pin: bool,
     },
+    /// Convergence studies against exact solutions (SPEC §6).
+    Convergence {
+        #[command(subcommand)]
+        study: Study,
+    },
     /// Run a case (not available yet: see the README's status section).
     Run {
         /// A preset name or a TOML case file.
         case: String,
+    },
+}
+
+#[derive(Subcommand)]
+enum Study {
+    /// The plane shear wave in an all-solid periodic domain; writes convergence.csv.
+    ShearWave {
+        /// Nodes per wavelength of each grid, increasing.
+        #[arg(long, value_delimiter = ',', default_values_t = vec![64, 128, 256, 512])]
+        grids: Vec<usize>,
+        /// A uniform flow U₀ along x carrying the wave (lattice units), to test advection.
+        #[arg(long, default_value_t = 0.0)]
+        drift: f64,
+        /// Directory for convergence.csv (created if missing).
+        #[arg(long, default_value = "runs/convergence-shear-wave")]
+        out: PathBuf,
     },
 }
 
@@ -69,6 +90,9 @@ fn main() -> ExitCode {
             repeats,
             no_pin,
         } => run_bench(&kernels, &sizes, &threads, json, min_time, repeats, !no_pin),
+        Command::Convergence {
+            study: Study::ShearWave { grids, drift, out },
+        } => run_shear_wave(&grids, drift, &out),
         Command::Run { case } => Err(format!(
             "`lbrmt run {case}` is not available yet: cases, solids and outputs are still being built \
              (see the README's status section)"
@@ -174,5 +198,21 @@ fn run_bench(
             .map_err(|e| format!("--json {}: {e}", path.display()))?;
         println!("\nwrote {}", path.display());
     }
+    Ok(())
+}
+
+fn run_shear_wave(grids: &[usize], drift: f64, out: &std::path::Path) -> Result<(), String> {
+    if grids.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(format!(
+            "--grids = {grids:?} is out of range: the grids must increase"
+        ));
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("--out {}: {e}", out.display()))?;
+    let rows = lbrmt::convergence::shear_wave_study(grids, drift).map_err(|e| e.to_string())?;
+    let csv = lbrmt::convergence::to_csv(&rows);
+    print!("shear wave, drift U0 = {drift}\n{csv}");
+    let path = out.join("convergence.csv");
+    std::fs::write(&path, csv).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
     Ok(())
 }

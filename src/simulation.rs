@@ -4,6 +4,7 @@ use crate::boundary::{Boundaries, fill_ghosts, fill_ghosts_but_periodic_x, fold_
 use crate::config::{Config, Forcing, Initial, check_field, check_labels};
 use crate::error::{Error, Result, finite};
 use crate::lattice::{Field, Lattice, Shape};
+use crate::solid::SolidState;
 use crate::step::{
     Coefficients, InPlaceStep, fused_step, in_place_step, initialise, reference_step,
 };
@@ -92,6 +93,7 @@ pub struct Simulation {
     requested: Option<Variant>,
     tiling: Tiling,
     workers: std::sync::Arc<Workers>,
+    solids: Vec<SolidState>,
     steps: u64,
 }
 
@@ -116,6 +118,14 @@ impl Simulation {
         }
         let mut omega = vec![1.0 / config.tau];
         omega.extend(config.materials.iter().map(|tau| 1.0 / tau));
+        let mut labels = config.labels.clone();
+        for body in &config.bodies {
+            if let Some(tau) = body.tau {
+                // A whole-domain body: every node relaxes with the solid's τ.
+                omega.push(1.0 / tau);
+                labels = vec![(omega.len() - 1) as u8; config.nx * config.ny];
+            }
+        }
         let threads = config
             .threads
             .unwrap_or_else(|| default_threads(config.nx * config.ny));
@@ -133,11 +143,24 @@ impl Simulation {
             requested: config.kernel,
             tiling: Tiling::new(height, config.ny),
             workers: std::sync::Arc::new(Workers::new(threads, config.pin_threads)?),
+            solids: Vec::new(),
             steps: 0,
         };
         sim.store_forcing(&config.forcing);
-        if !config.labels.is_empty() {
-            sim.store_labels(&config.labels);
+        if !labels.is_empty() {
+            sim.store_labels(&labels);
+        }
+        if !config.bodies.is_empty() {
+            let (u, _) = sim.lattice.velocity_and_force_mut();
+            sim.solids = config
+                .bodies
+                .iter()
+                .map(|b| SolidState::new(b, shape, u))
+                .collect();
+            // F₀ from ξ₀ (SPEC §4 "Initial state"); the body fills the domain, so the
+            // driving force, applied only where there is no solid, vanishes.
+            sim.coefficients.uniform_force = None;
+            sim.solid_force();
         }
         sim.check_kernel()?;
         initialise(&mut sim.lattice, &sim.coefficients);
@@ -254,14 +277,38 @@ impl Simulation {
                     stores: Stores::InPlace,
                     specialisation,
                 } if left >= 2 => {
-                    self.in_place_pair(team, width, specialisation);
+                    for kind in [InPlaceStep::Stream, InPlaceStep::Local] {
+                        self.solid_step();
+                        self.in_place_half(team, width, specialisation, kind);
+                    }
                     left -= 2;
                 }
                 _ => {
+                    self.solid_step();
                     self.one_step(team, kernel);
                     left -= 1;
                 }
             }
+        }
+    }
+
+    /// SPEC §4 steps 1–6 for every body: advect d with the filtered mid-step velocity,
+    /// then the stress and its divergence as the force of the coming LB step.
+    fn solid_step(&mut self) {
+        if self.solids.is_empty() {
+            return;
+        }
+        let (u, _) = self.lattice.velocity_and_force_mut();
+        for solid in &mut self.solids {
+            solid.advect(u);
+        }
+        self.solid_force();
+    }
+
+    fn solid_force(&mut self) {
+        let (_, [fx, fy]) = self.lattice.velocity_and_force_mut();
+        for solid in &mut self.solids {
+            solid.force(fx, fy);
         }
     }
 
@@ -290,26 +337,40 @@ impl Simulation {
         self.steps += 1;
     }
 
-    fn in_place_pair(&mut self, team: &Team, width: Width, specialisation: Specialisation) {
-        let periodic_x = self.boundaries.periodic_x();
-        for kind in [InPlaceStep::Stream, InPlaceStep::Local] {
-            in_place_step(
-                &mut self.lattice,
-                &self.tiling,
-                team,
-                (width, specialisation),
-                &self.coefficients,
-                kind,
-                periodic_x,
-            );
-            match kind {
-                InPlaceStep::Stream => fold_after_stream(&mut self.lattice, &self.boundaries, true),
-                InPlaceStep::Local => {
-                    fill_ghosts_but_periodic_x(&mut self.lattice, &self.boundaries)
-                }
-            }
-            self.steps += 1;
+    fn in_place_half(
+        &mut self,
+        team: &Team,
+        width: Width,
+        specialisation: Specialisation,
+        kind: InPlaceStep,
+    ) {
+        in_place_step(
+            &mut self.lattice,
+            &self.tiling,
+            team,
+            (width, specialisation),
+            &self.coefficients,
+            kind,
+            self.boundaries.periodic_x(),
+        );
+        match kind {
+            InPlaceStep::Stream => fold_after_stream(&mut self.lattice, &self.boundaries, true),
+            InPlaceStep::Local => fill_ghosts_but_periodic_x(&mut self.lattice, &self.boundaries),
         }
+        self.steps += 1;
+    }
+
+    /// The displacement d = x − ξ of body `k` (x and y components), if it exists.
+    pub fn displacement(&self, k: usize) -> Option<[Grid<'_>; 2]> {
+        let shape = self.lattice.shape();
+        self.solids
+            .get(k)
+            .map(|s| s.displacement().map(|data| Grid { data, shape }))
+    }
+
+    /// The force density of the last step (x and y).
+    pub fn force(&self) -> [Grid<'_>; 2] {
+        [self.grid(Field::Fx), self.grid(Field::Fy)]
     }
 
     /// Steps taken since t = 0.

@@ -136,3 +136,50 @@ fn bench_sizes_are_parsed_or_refused_by_name() {
         );
     }
 }
+
+#[test]
+fn bodies_with_bad_materials_or_domains_are_refused() {
+    use lbrmt::Body;
+    let mut config = Config::new(8, 8, 0.8);
+    config.bodies = vec![Body::whole_domain(-1e-3, 0.0)];
+    refused(config, &["bodies[0].shear_modulus = -0.001", "≥ 0"]);
+
+    let mut config = Config::new(8, 8, 0.8);
+    config.bodies = vec![Body::whole_domain(1e-3, f64::NAN)];
+    refused(config, &["bodies[0].bulk_modulus = NaN"]);
+
+    let mut config = Config::new(8, 8, 0.8);
+    config.boundaries = Boundaries::channel();
+    config.bodies = vec![Body::whole_domain(1e-3, 3e-3)];
+    refused(
+        config,
+        &["bodies[0].shape = whole domain", "periodic in x and y"],
+    );
+
+    let mut config = Config::new(8, 8, 0.8);
+    let mut body = Body::whole_domain(1e-3, 3e-3);
+    body.initial_displacement = Some([vec![0.0; 64], vec![0.0; 63]]);
+    config.bodies = vec![body];
+    refused(
+        config,
+        &["bodies[0].initial_displacement[1] (length) = 63", "64"],
+    );
+
+    let mut config = Config::new(8, 8, 0.8);
+    let mut body = Body::whole_domain(1e-3, 3e-3);
+    body.tau = Some(0.5);
+    config.bodies = vec![body];
+    refused(config, &["bodies[0].tau = 0.5", "> 0.5"]);
+}
+
+#[test]
+fn convergence_studies_refuse_bad_grids_and_drifts() {
+    let msg = lbrmt::convergence::shear_wave_study(&[4], 0.0)
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("--grids = 4"), "{msg}");
+    let msg = lbrmt::convergence::shear_wave_study(&[64], 0.5)
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("--drift = 0.5"), "{msg}");
+}

@@ -4,6 +4,7 @@
 
 #![deny(missing_docs)]
 
+pub mod advect;
 pub mod agreement;
 pub mod d2q9;
 pub mod fused;

@@ -1,0 +1,108 @@
+//! Advection of the reference map's displacement d = x − ξ (SPEC §4 step 2):
+//! `∂t d = ū − (ū·∇) d`, in space by second-order ENO, written plainly (the reference;
+//! SIMD rows may follow).
+
+/// The ENO2 derivative at the centre of five equally spaced values `q[0..5]` (nodes −2..2)
+/// for a velocity `u`: the upwind one-sided 3-point difference or the centred one,
+/// whichever has the smaller second difference (ties: upwind).
+#[inline]
+pub fn eno2(q: [f64; 5], u: f64) -> f64 {
+    let centred = q[3] - 2.0 * q[2] + q[1];
+    if u > 0.0 {
+        let upwind = q[2] - 2.0 * q[1] + q[0];
+        (q[2] - q[1])
+            + 0.5
+                * if upwind.abs() <= centred.abs() {
+                    upwind
+                } else {
+                    centred
+                }
+    } else {
+        let upwind = q[4] - 2.0 * q[3] + q[2];
+        (q[3] - q[2])
+            - 0.5
+                * if upwind.abs() <= centred.abs() {
+                    upwind
+                } else {
+                    centred
+                }
+    }
+}
+
+/// The advection rate of d for one row of `n` nodes: `r = ū − (ū·∇) d` per component.
+///
+/// `dx[r]` and `dy[r]` are rows `j − 2 + r` (r = 0..5) of the two components of d, each
+/// starting two nodes before the row's first node (so node k of the row is `[k + 2]`);
+/// `ux`, `uy` the advection velocity of the row's nodes; `rx`, `ry` receive the rates.
+pub fn rate_row(
+    dx: [&[f64]; 5],
+    dy: [&[f64]; 5],
+    ux: &[f64],
+    uy: &[f64],
+    rx: &mut [f64],
+    ry: &mut [f64],
+) {
+    let n = rx.len();
+    for k in 0..n {
+        let (u, v) = (ux[k], uy[k]);
+        let along_x = |c: &[&[f64]; 5]| -> [f64; 5] { std::array::from_fn(|o| c[2][k + o]) };
+        let along_y = |c: &[&[f64]; 5]| -> [f64; 5] { std::array::from_fn(|r| c[r][k + 2]) };
+        let (dxdx, dxdy) = (eno2(along_x(&dx), u), eno2(along_y(&dx), v));
+        let (dydx, dydy) = (eno2(along_x(&dy), u), eno2(along_y(&dy), v));
+        rx[k] = u - (u * dxdx + v * dxdy);
+        ry[k] = v - (u * dydx + v * dydy);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eno2_is_exact_for_quadratics_and_picks_the_smoother_stencil() {
+        let quad = |x: f64| 0.3 * x * x - 1.1 * x + 2.0;
+        let q: [f64; 5] = std::array::from_fn(|k| quad(k as f64 - 2.0));
+        // Exact derivative at 0: −1.1; both 3-point stencils are exact on a quadratic.
+        assert!((eno2(q, 1.0) + 1.1).abs() < 1e-14);
+        assert!((eno2(q, -1.0) + 1.1).abs() < 1e-14);
+        // A kink upwind: the centred stencil is smoother and is chosen.
+        let kink = [10.0, 0.0, 0.0, 1.0, 2.0];
+        assert_eq!(eno2(kink, 1.0), 0.5 * (kink[3] - kink[1]));
+        // Downwind kink with u > 0: the upwind stencil is smoother and is chosen.
+        let far = [0.0, 1.0, 2.0, 3.0, -50.0];
+        assert_eq!(eno2(far, 1.0), 1.0);
+    }
+
+    #[test]
+    fn a_uniform_velocity_translates_a_linear_field_at_the_exact_rate() {
+        // d = (a x + b y, c x + e y): r = u − (u·∇) d exactly for any velocity.
+        let (a, b, c, e) = (0.01, -0.02, 0.03, 0.005);
+        let (u, v) = (0.02, -0.01);
+        let n = 7;
+        let rows = |f: &dyn Fn(f64, f64) -> f64| -> Vec<Vec<f64>> {
+            (0..5)
+                .map(|r| {
+                    (0..n + 4)
+                        .map(|i| f(i as f64 - 2.0, r as f64 - 2.0))
+                        .collect()
+                })
+                .collect()
+        };
+        let dx = rows(&|x, y| a * x + b * y);
+        let dy = rows(&|x, y| c * x + e * y);
+        let (ux, uy) = (vec![u; n], vec![v; n]);
+        let (mut rx, mut ry) = (vec![0.0; n], vec![0.0; n]);
+        rate_row(
+            std::array::from_fn(|r| dx[r].as_slice()),
+            std::array::from_fn(|r| dy[r].as_slice()),
+            &ux,
+            &uy,
+            &mut rx,
+            &mut ry,
+        );
+        for k in 0..n {
+            assert!((rx[k] - (u - (u * a + v * b))).abs() < 1e-16);
+            assert!((ry[k] - (v - (u * c + v * e))).abs() < 1e-16);
+        }
+    }
+}

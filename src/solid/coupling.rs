@@ -1,0 +1,266 @@
+//! The solid part of one step (SPEC §4 steps 1, 2, 5, 6) for a body that fills the whole
+//! periodic domain: filtered mid-step velocity, Heun + ENO2 advection of d, face stress,
+//! and its divergence as the fluid's force density.
+
+use super::Body;
+use crate::lattice::{HALO, Shape};
+use lbrmt_kernels::advect::rate_row;
+use lbrmt_kernels::fused::Width;
+use lbrmt_kernels::stress::{Material, stress_faces, x_face_gradient, y_face_gradient};
+
+/// The 5-point filter of the advection velocity, (−1, 4, 10, 4, −1)/16: it removes the
+/// grid-scale (k = π) mode that LB streaming flips every step and changes smooth fields
+/// only at O(Δx⁴). Without it the elastic force feeds that mode and the solid blows up.
+const FILTER: [f64; 5] = [
+    -1.0 / 16.0,
+    4.0 / 16.0,
+    10.0 / 16.0,
+    4.0 / 16.0,
+    -1.0 / 16.0,
+];
+
+type Pair = [Vec<f64>; 2];
+
+/// A body's displacement and the work arrays of its step, all shaped like the lattice.
+#[derive(Clone, Debug)]
+pub(crate) struct SolidState {
+    shape: Shape,
+    material: Material,
+    /// d = x − ξ, both components.
+    d: Pair,
+    /// The reported velocity of the step before the last, u^(n−2).
+    previous_u: Pair,
+    advection_u: Pair,
+    scratch: Pair,
+    rate: Pair,
+    rate_star: Pair,
+    d_star: Pair,
+    /// σ_xx, σ_xy, σ_yy at the x-faces (i − ½, j), stored at (i, j), i = 0..=nx.
+    x_faces: [Vec<f64>; 3],
+    /// The same at the y-faces (i, j − ½), stored at (i, j), j = 0..=ny.
+    y_faces: [Vec<f64>; 3],
+}
+
+fn zeros(shape: Shape) -> Vec<f64> {
+    vec![0.0; shape.len()]
+}
+
+/// Copies the two halo layers of a field from the opposite side (periodic x and y).
+fn fill_periodic(a: &mut [f64], s: Shape) {
+    let (nx, ny) = (s.nx as isize, s.ny as isize);
+    let h = HALO as isize;
+    for j in 0..ny {
+        for i in (-h..0).chain(nx..nx + h) {
+            a[s.idx(i, j)] = a[s.idx(i.rem_euclid(nx), j)];
+        }
+    }
+    for j in (-h..0).chain(ny..ny + h) {
+        let (to, from) = (s.idx(-h, j), s.idx(-h, j.rem_euclid(ny)));
+        a.copy_within(from..from + s.stride, to);
+    }
+}
+
+impl SolidState {
+    /// The state of `body` on a grid of `shape`, with `u` the initial reported velocity.
+    pub fn new(body: &Body, shape: Shape, u: [&[f64]; 2]) -> Self {
+        let mut d = [zeros(shape), zeros(shape)];
+        if let Some(init) = &body.initial_displacement {
+            for (c, comp) in init.iter().enumerate() {
+                for j in 0..shape.ny {
+                    let row = shape.row(j as isize);
+                    d[c][row].copy_from_slice(&comp[j * shape.nx..(j + 1) * shape.nx]);
+                }
+            }
+        }
+        SolidState {
+            shape,
+            material: body.material,
+            d,
+            previous_u: [u[0].to_vec(), u[1].to_vec()],
+            advection_u: [zeros(shape), zeros(shape)],
+            scratch: [zeros(shape), zeros(shape)],
+            rate: [zeros(shape), zeros(shape)],
+            rate_star: [zeros(shape), zeros(shape)],
+            d_star: [zeros(shape), zeros(shape)],
+            x_faces: std::array::from_fn(|_| zeros(shape)),
+            y_faces: std::array::from_fn(|_| zeros(shape)),
+        }
+    }
+
+    /// The displacement d = x − ξ (x and y), shaped like the lattice.
+    pub fn displacement(&self) -> [&[f64]; 2] {
+        [&self.d[0], &self.d[1]]
+    }
+
+    /// Steps 1–2: the filtered mid-step velocity ū = 1.5 u^(n−1) − 0.5 u^(n−2) from the
+    /// last reported velocity `u`, then one Heun step of `∂t d = ū − (ū·∇) d`.
+    pub fn advect(&mut self, u: [&[f64]; 2]) {
+        let s = self.shape;
+        for (c, u) in u.into_iter().enumerate() {
+            for j in 0..s.ny {
+                for at in s.row(j as isize) {
+                    self.advection_u[c][at] = 1.5 * u[at] - 0.5 * self.previous_u[c][at];
+                }
+                let row = s.row(j as isize);
+                self.previous_u[c][row.clone()].copy_from_slice(&u[row]);
+            }
+            filter(&mut self.advection_u[c], &mut self.scratch[c], s);
+        }
+        fill_periodic(&mut self.d[0], s);
+        fill_periodic(&mut self.d[1], s);
+        rates(&self.d, &self.advection_u, &mut self.rate, s);
+        for c in 0..2 {
+            for j in 0..s.ny {
+                for at in s.row(j as isize) {
+                    self.d_star[c][at] = self.d[c][at] + self.rate[c][at];
+                }
+            }
+            fill_periodic(&mut self.d_star[c], s);
+        }
+        rates(&self.d_star, &self.advection_u, &mut self.rate_star, s);
+        for c in 0..2 {
+            for j in 0..s.ny {
+                for at in s.row(j as isize) {
+                    self.d[c][at] += 0.5 * (self.rate[c][at] + self.rate_star[c][at]);
+                }
+            }
+        }
+    }
+
+    /// Steps 5–6: the stress at every face from d, and its divergence written to the
+    /// interior of `fx`, `fy` (arrays shaped like the lattice).
+    pub fn force(&mut self, fx: &mut [f64], fy: &mut [f64]) {
+        let s = self.shape;
+        fill_periodic(&mut self.d[0], s);
+        fill_periodic(&mut self.d[1], s);
+        let (d, m) = (&self.d, self.material);
+        let at = |c: usize, i: isize, j: isize| d[c][s.idx(i, j)];
+        let mut grad: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; s.nx + 1]);
+        for j in 0..=s.ny as isize {
+            // x-faces (i − ½, j) of row j, i = 0..=nx (none for the row above the grid).
+            if j < s.ny as isize {
+                for i in 0..=s.nx as isize {
+                    let block = |c| {
+                        std::array::from_fn(|r| {
+                            std::array::from_fn(|k| at(c, i - 1 + k as isize, j - 1 + r as isize))
+                        })
+                    };
+                    let g = x_face_gradient(block(0), block(1));
+                    for (q, v) in g.into_iter().enumerate() {
+                        grad[q][i as usize] = v;
+                    }
+                }
+                let start = s.idx(0, j);
+                let [sxx, sxy, syy] = &mut self.x_faces;
+                let out = [sxx, sxy, syy].map(|a| &mut a[start..start + s.nx + 1]);
+                stress_faces(
+                    Width::X8,
+                    std::array::from_fn(|q| grad[q].as_slice()),
+                    out,
+                    m,
+                );
+            }
+            // y-faces (i, j − ½) of row j, i = 0..nx.
+            for i in 0..s.nx as isize {
+                let block = |c| {
+                    std::array::from_fn(|k| {
+                        std::array::from_fn(|r| at(c, i - 1 + k as isize, j - 1 + r as isize))
+                    })
+                };
+                let g = y_face_gradient(block(0), block(1));
+                for (q, v) in g.into_iter().enumerate() {
+                    grad[q][i as usize] = v;
+                }
+            }
+            let start = s.idx(0, j);
+            let [sxx, sxy, syy] = &mut self.y_faces;
+            let out = [sxx, sxy, syy].map(|a| &mut a[start..start + s.nx]);
+            stress_faces(Width::X8, std::array::from_fn(|q| &grad[q][..s.nx]), out, m);
+        }
+        let (xf, yf) = (&self.x_faces, &self.y_faces);
+        for j in 0..s.ny as isize {
+            for i in 0..s.nx as isize {
+                let (here, right, up) = (s.idx(i, j), s.idx(i + 1, j), s.idx(i, j + 1));
+                fx[here] = xf[0][right] - xf[0][here] + yf[1][up] - yf[1][here];
+                fy[here] = xf[1][right] - xf[1][here] + yf[2][up] - yf[2][here];
+            }
+        }
+    }
+}
+
+/// Filters `a` in x, then in y, with [`FILTER`] (periodic), using `tmp` as scratch.
+fn filter(a: &mut [f64], tmp: &mut [f64], s: Shape) {
+    let h = HALO as isize;
+    fill_periodic(a, s);
+    for j in 0..s.ny as isize {
+        for i in 0..s.nx as isize {
+            tmp[s.idx(i, j)] = (-h..=h)
+                .map(|o| FILTER[(o + h) as usize] * a[s.idx(i + o, j)])
+                .sum();
+        }
+    }
+    fill_periodic(tmp, s);
+    for j in 0..s.ny as isize {
+        for i in 0..s.nx as isize {
+            a[s.idx(i, j)] = (-h..=h)
+                .map(|o| FILTER[(o + h) as usize] * tmp[s.idx(i, j + o)])
+                .sum();
+        }
+    }
+}
+
+/// The advection rate of both components of `d` with velocity `u`, row by row.
+fn rates(d: &Pair, u: &Pair, out: &mut Pair, s: Shape) {
+    let [rx, ry] = out;
+    for j in 0..s.ny as isize {
+        let rows = |c: usize| -> [&[f64]; 5] {
+            std::array::from_fn(|r| {
+                let start = s.idx(-(HALO as isize), j - 2 + r as isize);
+                &d[c][start..start + s.nx + 2 * HALO]
+            })
+        };
+        let row = s.row(j);
+        rate_row(
+            rows(0),
+            rows(1),
+            &u[0][row.clone()],
+            &u[1][row.clone()],
+            &mut rx[row.clone()],
+            &mut ry[row],
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_filter_keeps_constants_and_smooth_waves_and_removes_the_grid_mode() {
+        let s = Shape::new(16, 8);
+        let mut tmp = zeros(s);
+        let wave = |i: isize, j: isize| {
+            (2.0 * std::f64::consts::PI * (i as f64 + 0.5) / 16.0).sin() + 0.0 * j as f64
+        };
+        let mut a = zeros(s);
+        let mut grid = zeros(s);
+        for j in 0..8 {
+            for i in 0..16 {
+                a[s.idx(i, j)] = 3.0 + wave(i, j);
+                grid[s.idx(i, j)] = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
+            }
+        }
+        let before = a.clone();
+        filter(&mut a, &mut tmp, s);
+        filter(&mut grid, &mut tmp, s);
+        let k = 2.0 * std::f64::consts::PI / 16.0;
+        // Transfer function 1 − (k⁴/16)(…): the smooth wave changes at O(k⁴).
+        for j in 0..8 {
+            for i in 0..16 {
+                let at = s.idx(i, j);
+                assert!((a[at] - before[at]).abs() < k.powi(4) / 4.0, "({i}, {j})");
+                assert!(grid[at].abs() < 1e-15, "the k = π mode must vanish");
+            }
+        }
+    }
+}

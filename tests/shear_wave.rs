@@ -1,0 +1,45 @@
+//! The shear wave of SPEC §6 against its exact solution: second-order convergence in
+//! E_ξ and E_v, plain and carried by a uniform flow (SPEC §7).
+
+use lbrmt::convergence::{ShearWave, shear_wave_study};
+
+fn assert_orders(drift: f64) {
+    let rows = shear_wave_study(&[64, 128, 256, 512], drift).unwrap();
+    eprint!("drift {drift}:\n{}", lbrmt::convergence::to_csv(&rows));
+    for r in &rows[1..] {
+        let (ox, ov) = (r.order_xi.unwrap(), r.order_v.unwrap());
+        assert!(
+            ox >= 1.7 && ov >= 1.7,
+            "n = {}: orders {ox:.3}, {ov:.3} below 1.7",
+            r.n
+        );
+    }
+    let last = rows.last().unwrap();
+    let (ox, ov) = (last.order_xi.unwrap(), last.order_v.unwrap());
+    assert!(
+        ox >= 1.85 && ov >= 1.85,
+        "256 → 512: orders {ox:.3}, {ov:.3} below 1.85"
+    );
+}
+
+#[test]
+fn plain_shear_wave_converges_at_second_order() {
+    assert_orders(0.0);
+}
+
+#[test]
+fn drifted_shear_wave_converges_at_second_order() {
+    assert_orders(0.01);
+}
+
+#[test]
+fn the_square_gives_the_strip_errors() {
+    // The wave is y-invariant: an n × n square must give the n × 4 strip's errors.
+    let strip = ShearWave::preset(64, 0.01);
+    let square = ShearWave { ny: 64, ..strip };
+    let (a, b) = (strip.errors().unwrap(), square.errors().unwrap());
+    assert!(
+        (a.0 - b.0).abs() <= 1e-9 * a.0 && (a.1 - b.1).abs() <= 1e-9 * a.1,
+        "{a:?} vs {b:?}"
+    );
+}
