@@ -37,6 +37,9 @@ pub struct ShearWave {
     pub displacement_amplitude: f64,
     /// Uniform flow U₀ along x carrying the wave.
     pub drift: f64,
+    /// Relax the solid with the thesis's τ_s = τ + ½ while comparing with the exact
+    /// solution for the viscosity it assumed, c_s²(τ − ½) (SPEC erratum 1).
+    pub thesis_viscosity: bool,
 }
 
 impl ShearWave {
@@ -50,6 +53,7 @@ impl ShearWave {
             kappa_over_g: 3.0,
             displacement_amplitude: 1e-5,
             drift,
+            thesis_viscosity: false,
         }
     }
 
@@ -99,6 +103,9 @@ impl ShearWave {
             uy: per_node(&|i| node(i).2),
         };
         let mut body = Body::whole_domain(g, self.kappa_over_g * g);
+        if self.thesis_viscosity {
+            body.tau = Some(self.tau + 0.5);
+        }
         body.initial_displacement = Some([per_node(&|i| node(i).0), per_node(&|i| node(i).1)]);
         config.bodies = vec![body];
         Ok(config)

@@ -43,3 +43,27 @@ fn the_square_gives_the_strip_errors() {
         "{a:?} vs {b:?}"
     );
 }
+
+#[test]
+fn the_thesis_solid_viscosity_misses_the_exact_solution_by_ten_times() {
+    // SPEC erratum 1: τ_s = τ_f + ½ relaxes the solid with c_s² τ_f, not the assumed
+    // c_s² (τ_f − ½); measured against the assumed one, its error is ≥ 10× ours.
+    let ours = ShearWave::preset(128, 0.0);
+    let thesis = ShearWave {
+        thesis_viscosity: true,
+        ..ours
+    };
+    let (e_ours, e_thesis) = (ours.errors().unwrap(), thesis.errors().unwrap());
+    eprintln!(
+        "n = 128: E_v ours {:.3e}, thesis {:.3e}; E_ξ ours {:.3e}, thesis {:.3e}",
+        e_ours.1, e_thesis.1, e_ours.0, e_thesis.0
+    );
+    assert!(
+        e_thesis.1 >= 10.0 * e_ours.1,
+        "E_v: {e_thesis:?} vs {e_ours:?}"
+    );
+    assert!(
+        e_thesis.0 >= 10.0 * e_ours.0,
+        "E_ξ: {e_thesis:?} vs {e_ours:?}"
+    );
+}

@@ -26,6 +26,7 @@ type Pair = [Vec<f64>; 2];
 pub(crate) struct SolidState {
     shape: Shape,
     material: Material,
+    filter_velocity: bool,
     /// d = x − ξ, both components.
     d: Pair,
     /// The reported velocity of the step before the last, u^(n−2).
@@ -75,6 +76,7 @@ impl SolidState {
         SolidState {
             shape,
             material: body.material,
+            filter_velocity: body.filter_velocity,
             d,
             previous_u: [u[0].to_vec(), u[1].to_vec()],
             advection_u: [zeros(shape), zeros(shape)],
@@ -104,7 +106,9 @@ impl SolidState {
                 let row = s.row(j as isize);
                 self.previous_u[c][row.clone()].copy_from_slice(&u[row]);
             }
-            filter(&mut self.advection_u[c], &mut self.scratch[c], s);
+            if self.filter_velocity {
+                filter(&mut self.advection_u[c], &mut self.scratch[c], s);
+            }
         }
         fill_periodic(&mut self.d[0], s);
         fill_periodic(&mut self.d[1], s);

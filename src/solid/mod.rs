@@ -34,6 +34,10 @@ pub struct Body {
     /// The displacement d = x − ξ at t = 0, row-major (`j * nx + i`), x and y
     /// components; `None` starts from ξ = x.
     pub initial_displacement: Option<[Vec<f64>; 2]>,
+    /// Filter the advection velocity (SPEC §4 step 1; on by default). Off only to show
+    /// why it is there: without it the grid-scale mode grows by 1 + 2(κ + 4G/3) per
+    /// step and the solid blows up.
+    pub filter_velocity: bool,
 }
 
 impl Body {
@@ -47,6 +51,7 @@ impl Body {
             },
             tau: None,
             initial_displacement: None,
+            filter_velocity: true,
         }
     }
 }
