@@ -24,7 +24,7 @@ fn fluctuation_energy(sim: &Simulation) -> f64 {
     let n = ux.len() as f64;
     let mean = |v: &[f64]| v.iter().sum::<f64>() / n;
     let (mx, my) = (mean(&ux), mean(&uy));
-    let sign = |k: usize| if k % 2 == 0 { 1.0 } else { -1.0 };
+    let sign = |k: usize| if k.is_multiple_of(2) { 1.0 } else { -1.0 };
     let (mut e, mut px, mut py) = (0.0, 0.0, 0.0);
     for (k, (u, v)) in ux.iter().zip(&uy).enumerate() {
         let (i, j) = (k % N, k / N);
@@ -82,8 +82,9 @@ fn without_the_filter_the_same_box_blows_up() {
     let start = fluctuation_energy(&sim);
     sim.run(2000);
     let ratio = fluctuation_energy(&sim) / start;
+    eprintln!("without the filter, after 2 000 steps: fluctuation energy ratio {ratio:e}");
     assert!(
-        !(ratio < 1e6),
+        ratio.is_nan() || ratio >= 1e6,
         "without the filter the noise should grow: ratio {ratio:e}"
     );
 }
