@@ -183,3 +183,15 @@ fn convergence_studies_refuse_bad_grids_and_drifts() {
         .to_string();
     assert!(msg.contains("--drift = 0.5"), "{msg}");
 }
+
+#[test]
+fn bodies_with_a_shape_are_refused_until_the_band_exists() {
+    let mut config = Config::new(32, 32, 0.8);
+    let mut body = lbrmt::Body::whole_domain(1e-3, 3e-3);
+    body.shape = lbrmt::BodyShape::Disc {
+        center: [16.0, 16.0],
+        radius: 5.0,
+    };
+    config.bodies = vec![body];
+    refused(config, &["bodies[0].shape", "not built yet"]);
+}

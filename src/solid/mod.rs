@@ -6,20 +6,15 @@
 //! or window. Bodies with a shape, a band and a window that follows them come next.
 
 mod coupling;
+mod shape;
 
 pub(crate) use coupling::SolidState;
+pub use shape::{BodyShape, STAR_POINTS};
 
 use crate::boundary::Boundaries;
 use crate::config::check_tau;
 use crate::error::{Error, Result};
 use lbrmt_kernels::stress::Material;
-
-/// The reference shape of a body.
-#[derive(Clone, Debug, PartialEq)]
-pub enum BodyShape {
-    /// Every node of a domain periodic in x and y is solid.
-    WholeDomain,
-}
 
 /// A body: its reference shape, material and initial displacement.
 #[derive(Clone, Debug, PartialEq)]
@@ -86,7 +81,22 @@ pub(crate) fn validate(bodies: &[Body], boundaries: &Boundaries, nodes: usize) -
                 )?;
             }
         }
+        body.shape.validate(&name("shape"))?;
         match body.shape {
+            BodyShape::Rectangle { .. }
+            | BodyShape::Disc { .. }
+            | BodyShape::Star { .. }
+            | BodyShape::Polygon { .. } => {
+                return Err(Error::out_of_range(
+                    name("shape"),
+                    format!("{:?}", body.shape)
+                        .split_whitespace()
+                        .next()
+                        .unwrap_or("a shape"),
+                    "only a body that fills the whole periodic domain is supported so far \
+                     (bodies with a shape need the level set and band, not built yet)",
+                ));
+            }
             BodyShape::WholeDomain => {
                 if !(boundaries.periodic_x() && boundaries.periodic_y()) {
                     return Err(Error::Conflict {
