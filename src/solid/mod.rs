@@ -5,6 +5,7 @@
 //! periodic domain is supported (the shear wave of SPEC §6): it needs no level set, band
 //! or window. Bodies with a shape, a band and a window that follows them come next.
 
+pub mod band;
 mod coupling;
 mod shape;
 
