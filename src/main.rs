@@ -51,6 +51,8 @@ enum Command {
         #[command(subcommand)]
         study: Study,
     },
+    /// Measure the stability envelope of the coupled step (the sweep of SPEC §7).
+    Stability,
     /// Run a case (not available yet: see the README's status section).
     Run {
         /// A preset name or a TOML case file.
@@ -93,6 +95,7 @@ fn main() -> ExitCode {
         Command::Convergence {
             study: Study::ShearWave { grids, drift, out },
         } => run_shear_wave(&grids, drift, &out),
+        Command::Stability => run_stability(),
         Command::Run { case } => Err(format!(
             "`lbrmt run {case}` is not available yet: cases, solids and outputs are still being built \
              (see the README's status section)"
@@ -214,5 +217,33 @@ fn run_shear_wave(grids: &[usize], drift: f64, out: &std::path::Path) -> Result<
     let path = out.join("convergence.csv");
     std::fs::write(&path, csv).map_err(|e| format!("{}: {e}", path.display()))?;
     println!("wrote {}", path.display());
+    Ok(())
+}
+
+fn run_stability() -> Result<(), String> {
+    use lbrmt::solid::stability::{ENVELOPE, SWEEP_KAPPA_RATIOS, SWEEP_TAUS, sweep, sweep_moduli};
+    let moduli = sweep_moduli();
+    println!(
+        "all-solid periodic 32² box, 1e-6 velocity noise, G = {:e} to {:e} doubling; calm = below 1e-6 within 5000 steps",
+        moduli[0],
+        moduli[moduli.len() - 1]
+    );
+    println!(
+        "{:>5} {:>5} {:>12} {:>12} {:>14}  recorded",
+        "tau", "k/G", "largest calm", "largest G ok", "first G grows"
+    );
+    let rows = sweep(&SWEEP_TAUS, &SWEEP_KAPPA_RATIOS).map_err(|e| e.to_string())?;
+    for r in &rows {
+        let same = ENVELOPE.contains(r);
+        println!(
+            "{:>5} {:>5} {:>12} {:>12} {:>14}  {}",
+            r.tau,
+            r.kappa_over_g,
+            r.largest_calm_g,
+            r.largest_stable_g,
+            r.first_unstable_g,
+            if same { "same" } else { "DIFFERS" }
+        );
+    }
     Ok(())
 }

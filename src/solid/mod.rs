@@ -8,6 +8,7 @@
 pub mod band;
 mod coupling;
 mod shape;
+pub mod stability;
 
 pub(crate) use coupling::SolidState;
 pub use shape::{BodyShape, STAR_POINTS};
