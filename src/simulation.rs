@@ -169,6 +169,13 @@ impl Simulation {
     }
 
     fn store_forcing(&mut self, forcing: &Forcing) {
+        if !self.solids.is_empty() {
+            // With bodies the force is per node: their stress, recomputed before every
+            // step, plus the driving force where there is fluid, of which a body that
+            // fills the whole domain leaves none.
+            self.coefficients.uniform_force = None;
+            return;
+        }
         let shape = self.lattice.shape();
         self.coefficients.uniform_force = match forcing {
             Forcing::Uniform(f) => {

@@ -67,3 +67,17 @@ fn the_thesis_solid_viscosity_misses_the_exact_solution_by_ten_times() {
         "E_ξ: {e_thesis:?} vs {e_ours:?}"
     );
 }
+
+#[test]
+fn setting_a_driving_force_keeps_the_solid_force() {
+    // The whole-domain body leaves no fluid for a driving force to act on; setting one
+    // must neither switch to a uniform-force kernel nor drop the solid's stress.
+    let wave = ShearWave::preset(64, 0.0);
+    let mut a = lbrmt::Simulation::new(wave.config().unwrap()).unwrap();
+    let mut b = lbrmt::Simulation::new(wave.config().unwrap()).unwrap();
+    b.set_forcing(&lbrmt::Forcing::Uniform([1e-5, 0.0])).unwrap();
+    assert_eq!(b.kernel().specialisation(), Some(lbrmt::Specialisation::Field));
+    a.run(100);
+    b.run(100);
+    assert_eq!(a.uy().to_vec(), b.uy().to_vec());
+}
