@@ -148,6 +148,17 @@ impl Config {
                 format!("at most {} materials besides the fluid", u8::MAX),
             ));
         }
+        let body_materials = self.bodies.iter().filter(|b| b.tau.is_some()).count();
+        if self.materials.len() + body_materials > usize::from(u8::MAX) {
+            return Err(Error::out_of_range(
+                "materials",
+                format!(
+                    "{} entries and {body_materials} bodies with their own tau",
+                    self.materials.len()
+                ),
+                format!("at most {} relaxation times besides the fluid's", u8::MAX),
+            ));
+        }
         for (k, &tau) in self.materials.iter().enumerate() {
             check_tau(&format!("materials[{k}].tau"), tau)?;
         }

@@ -24,6 +24,8 @@ pub struct Team {
     done: AtomicUsize,
     quit: AtomicBool,
     job: Mutex<Option<&'static Job>>,
+    /// A helper's panic, re-raised by the leader so that it is not lost (or a hang).
+    panic: Mutex<Option<Box<dyn std::any::Any + Send>>>,
 }
 
 fn wait_until(mut ready: impl FnMut() -> bool) {
@@ -47,6 +49,7 @@ impl Team {
             done: AtomicUsize::new(0),
             quit: AtomicBool::new(false),
             job: Mutex::new(None),
+            panic: Mutex::new(None),
         }
     }
 
@@ -74,6 +77,9 @@ impl Team {
         job(0);
         wait_until(|| self.done.load(Ordering::Acquire) == self.members - 1);
         *self.job.lock().expect("a team member panicked") = None;
+        if let Some(payload) = self.panic.lock().expect("panics are stored whole").take() {
+            std::panic::resume_unwind(payload);
+        }
     }
 
     /// The loop of helper `k` (1 ≤ k < members): run each new job until told to quit.
@@ -89,7 +95,12 @@ impl Team {
             seen = self.epoch.load(Ordering::Acquire);
             let job = *self.job.lock().expect("the team leader panicked");
             if let Some(job) = job {
-                job(k);
+                // A panic must still count as done, or the leader would wait forever.
+                if let Err(payload) =
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(k)))
+                {
+                    *self.panic.lock().expect("panics are stored whole") = Some(payload);
+                }
             }
             self.done.fetch_add(1, Ordering::Release);
         }
@@ -114,6 +125,29 @@ impl Drop for Dismiss<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_panicking_helper_reaches_the_leader_instead_of_hanging_it() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let team = Team::new(2);
+        let team = &team;
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pool.scope(|s| {
+                s.spawn(move |_| team.serve(1));
+                let _dismiss = Dismiss(team);
+                team.run(&|k| assert!(k == 0, "helper {k} fails"));
+            })
+        }));
+        let message = result.unwrap_err();
+        let text = message
+            .downcast_ref::<String>()
+            .cloned()
+            .unwrap_or_default();
+        assert!(text.contains("helper 1 fails"), "{text:?}");
+    }
 
     #[test]
     fn every_member_runs_every_job_once() {

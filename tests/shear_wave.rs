@@ -75,8 +75,12 @@ fn setting_a_driving_force_keeps_the_solid_force() {
     let wave = ShearWave::preset(64, 0.0);
     let mut a = lbrmt::Simulation::new(wave.config().unwrap()).unwrap();
     let mut b = lbrmt::Simulation::new(wave.config().unwrap()).unwrap();
-    b.set_forcing(&lbrmt::Forcing::Uniform([1e-5, 0.0])).unwrap();
-    assert_eq!(b.kernel().specialisation(), Some(lbrmt::Specialisation::Field));
+    b.set_forcing(&lbrmt::Forcing::Uniform([1e-5, 0.0]))
+        .unwrap();
+    assert_eq!(
+        b.kernel().specialisation(),
+        Some(lbrmt::Specialisation::Field)
+    );
     a.run(100);
     b.run(100);
     assert_eq!(a.uy().to_vec(), b.uy().to_vec());
