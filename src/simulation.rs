@@ -307,7 +307,7 @@ impl Simulation {
         }
         let (u, _) = self.lattice.velocity_and_force_mut();
         for solid in &mut self.solids {
-            solid.advect(u);
+            solid.advect(u, &self.boundaries);
         }
         self.solid_force();
     }

@@ -29,6 +29,46 @@ pub fn eno2(q: [f64; 5], u: f64) -> f64 {
     }
 }
 
+/// [`eno2`] where only the nodes with `has[k]` carry d (the centre always does): a 3-point
+/// stencil is a candidate only if all its nodes have d; with neither, the one-sided
+/// 2-point difference upwind, else downwind, else 0 (first order where a stencil node
+/// has no d, SPEC §4 step 2). With every node present it is [`eno2`], bit for bit.
+#[inline]
+pub fn eno2_masked(q: [f64; 5], has: [bool; 5], u: f64) -> f64 {
+    let centred = (has[1] && has[3]).then(|| q[3] - 2.0 * q[2] + q[1]);
+    let (upwind, near, far) = if u > 0.0 {
+        (
+            (has[0] && has[1]).then(|| q[2] - 2.0 * q[1] + q[0]),
+            has[1],
+            has[3],
+        )
+    } else {
+        (
+            (has[3] && has[4]).then(|| q[4] - 2.0 * q[3] + q[2]),
+            has[3],
+            has[1],
+        )
+    };
+    let (back, ahead) = (q[2] - q[1], q[3] - q[2]);
+    let (first_order, sign) = if u > 0.0 { (back, 0.5) } else { (ahead, -0.5) };
+    match (upwind, centred) {
+        (Some(a), Some(b)) => first_order + sign * if a.abs() <= b.abs() { a } else { b },
+        (Some(a), None) => first_order + sign * a,
+        (None, Some(b)) => first_order + sign * b,
+        (None, None) => match (near, far) {
+            (true, _) => first_order,
+            (false, true) => {
+                if u > 0.0 {
+                    ahead
+                } else {
+                    back
+                }
+            }
+            (false, false) => 0.0,
+        },
+    }
+}
+
 /// The advection rate of d for one row of `n` nodes: `r = ū − (ū·∇) d` per component.
 ///
 /// `dx[r]` and `dy[r]` are rows `j − 2 + r` (r = 0..5) of the two components of d, each
@@ -71,6 +111,32 @@ mod tests {
         // Downwind kink with u > 0: the upwind stencil is smoother and is chosen.
         let far = [0.0, 1.0, 2.0, 3.0, -50.0];
         assert_eq!(eno2(far, 1.0), 1.0);
+    }
+
+    #[test]
+    fn masked_eno2_is_eno2_with_every_node_and_exact_for_lines_with_any() {
+        let mut state = 7u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for _ in 0..1000 {
+            let q: [f64; 5] = std::array::from_fn(|_| next());
+            let u = next();
+            assert_eq!(eno2_masked(q, [true; 5], u).to_bits(), eno2(q, u).to_bits());
+        }
+        let line: [f64; 5] = std::array::from_fn(|k| 0.25 * k as f64 - 1.0);
+        for mask in 0u32..32 {
+            let mut has: [bool; 5] = std::array::from_fn(|k| mask & (1 << k) != 0);
+            has[2] = true;
+            for u in [0.3, -0.3] {
+                let d = eno2_masked(line, has, u);
+                let expected = if has[1] || has[3] { 0.25 } else { 0.0 };
+                assert!((d - expected).abs() < 1e-15, "mask {mask:05b}, u {u}: {d}");
+            }
+        }
     }
 
     #[test]

@@ -40,6 +40,24 @@ pub struct Material {
 /// --release -p lbrmt-kernels stress -- --nocapture`).
 pub const LANE_ULPS: f64 = 8.0;
 
+/// The default blur half-width w of the interface, in nodes (SPEC §4 step 5).
+pub const BLUR_HALF_WIDTH: f64 = 1.5;
+
+/// The smoothed Heaviside weighting a face's stress by how solid it is: 1 for φ ≤ −w,
+/// 0 for φ ≥ w, and `½(1 − φ/w − sin(πφ/w)/π)` between, which joins both ends with a
+/// continuous slope.
+#[inline]
+pub fn smoothed_heaviside(phi: f64, w: f64) -> f64 {
+    if phi <= -w {
+        1.0
+    } else if phi >= w {
+        0.0
+    } else {
+        let r = phi / w;
+        0.5 * (1.0 - r - (std::f64::consts::PI * r).sin() / std::f64::consts::PI)
+    }
+}
+
 /// The stress of one face, plainly written: the reference.
 pub fn cauchy_stress(grad_d: DisplacementGradient, m: Material) -> Stress {
     let [dxx, dxy, dyx, dyy] = grad_d;
@@ -218,6 +236,32 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_smoothed_heaviside_is_a_smooth_symmetric_step() {
+        let w = BLUR_HALF_WIDTH;
+        assert_eq!(smoothed_heaviside(-w, w), 1.0);
+        assert_eq!(smoothed_heaviside(w, w), 0.0);
+        assert_eq!(smoothed_heaviside(0.0, w), 0.5);
+        let mut previous = 1.0;
+        for k in -200..=200 {
+            let phi = 2.0 * w * k as f64 / 200.0;
+            let h = smoothed_heaviside(phi, w);
+            assert!(
+                (h + smoothed_heaviside(-phi, w) - 1.0).abs() < 1e-15,
+                "symmetry at {phi}"
+            );
+            assert!(h <= previous + 1e-15, "monotone at {phi}");
+            previous = h;
+        }
+        // The slope vanishes at both ends, so the weight has no kink there.
+        let eps = 1e-6;
+        for end in [-w, w] {
+            let slope =
+                (smoothed_heaviside(end + eps, w) - smoothed_heaviside(end - eps, w)) / (2.0 * eps);
+            assert!(slope.abs() < 1e-5, "slope {slope} at {end}");
         }
     }
 

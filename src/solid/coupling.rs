@@ -3,6 +3,7 @@
 //! and its divergence as the fluid's force density.
 
 use super::Body;
+use crate::boundary::{Boundaries, Side};
 use crate::lattice::{HALO, Shape};
 use lbrmt_kernels::advect::rate_row;
 use lbrmt_kernels::fused::Width;
@@ -61,6 +62,49 @@ fn fill_periodic(a: &mut [f64], s: Shape) {
     }
 }
 
+/// Fills the two halo layers of velocity component `c` (0 = x, 1 = y): periodic sides
+/// copy the opposite edge; no-slip walls mirror antisymmetrically about the wall half a
+/// node outside, `u_ghost = 2 u_w − u_mirror` (SPEC §4 step 1), so the filter sees the
+/// wall's velocity there. Sides along x first, then along y over whole padded rows, so a
+/// corner gets each wall's mirror in turn.
+pub(crate) fn fill_velocity_halo(a: &mut [f64], s: Shape, b: &Boundaries, c: usize) {
+    let (nx, ny) = (s.nx as isize, s.ny as isize);
+    let h = HALO as isize;
+    let wall = |side: Side, tangential: usize| match side {
+        Side::Periodic => None,
+        Side::Wall => Some(0.0),
+        Side::MovingWall { speed } => Some(if c == tangential { speed } else { 0.0 }),
+    };
+    let (left, right) = (wall(b.left, 1), wall(b.right, 1));
+    for j in 0..ny {
+        for m in 0..h {
+            let (ghost_l, ghost_r) = (s.idx(-1 - m, j), s.idx(nx + m, j));
+            a[ghost_l] = match left {
+                None => a[s.idx((-1 - m).rem_euclid(nx), j)],
+                Some(uw) => 2.0 * uw - a[s.idx(m, j)],
+            };
+            a[ghost_r] = match right {
+                None => a[s.idx((nx + m).rem_euclid(nx), j)],
+                Some(uw) => 2.0 * uw - a[s.idx(nx - 1 - m, j)],
+            };
+        }
+    }
+    let (bottom, top) = (wall(b.bottom, 0), wall(b.top, 0));
+    for m in 0..h {
+        for (ghost, mirror, periodic, side) in [
+            (-1 - m, m, (-1 - m).rem_euclid(ny), bottom),
+            (ny + m, ny - 1 - m, (ny + m).rem_euclid(ny), top),
+        ] {
+            for i in -h..nx + h {
+                a[s.idx(i, ghost)] = match side {
+                    None => a[s.idx(i, periodic)],
+                    Some(uw) => 2.0 * uw - a[s.idx(i, mirror)],
+                };
+            }
+        }
+    }
+}
+
 impl SolidState {
     /// The state of `body` on a grid of `shape`, with `u` the initial reported velocity.
     pub fn new(body: &Body, shape: Shape, u: [&[f64]; 2]) -> Self {
@@ -96,7 +140,7 @@ impl SolidState {
 
     /// Steps 1–2: the filtered mid-step velocity ū = 1.5 u^(n−1) − 0.5 u^(n−2) from the
     /// last reported velocity `u`, then one Heun step of `∂t d = ū − (ū·∇) d`.
-    pub fn advect(&mut self, u: [&[f64]; 2]) {
+    pub fn advect(&mut self, u: [&[f64]; 2], boundaries: &Boundaries) {
         let s = self.shape;
         for (c, u) in u.into_iter().enumerate() {
             for j in 0..s.ny {
@@ -107,7 +151,9 @@ impl SolidState {
                 self.previous_u[c][row.clone()].copy_from_slice(&u[row]);
             }
             if self.filter_velocity {
-                filter(&mut self.advection_u[c], &mut self.scratch[c], s);
+                filter(&mut self.advection_u[c], &mut self.scratch[c], s, |a| {
+                    fill_velocity_halo(a, s, boundaries, c)
+                });
             }
         }
         fill_periodic(&mut self.d[0], s);
@@ -192,10 +238,11 @@ impl SolidState {
     }
 }
 
-/// Filters `a` in x, then in y, with [`FILTER`] (periodic), using `tmp` as scratch.
-fn filter(a: &mut [f64], tmp: &mut [f64], s: Shape) {
+/// Filters `a` in x, then in y, with [`FILTER`], using `tmp` as scratch; `fill` fills
+/// the halo before each pass.
+fn filter(a: &mut [f64], tmp: &mut [f64], s: Shape, fill: impl Fn(&mut [f64])) {
     let h = HALO as isize;
-    fill_periodic(a, s);
+    fill(a);
     for j in 0..s.ny as isize {
         for i in 0..s.nx as isize {
             tmp[s.idx(i, j)] = (-h..=h)
@@ -203,7 +250,7 @@ fn filter(a: &mut [f64], tmp: &mut [f64], s: Shape) {
                 .sum();
         }
     }
-    fill_periodic(tmp, s);
+    fill(tmp);
     for j in 0..s.ny as isize {
         for i in 0..s.nx as isize {
             a[s.idx(i, j)] = (-h..=h)
@@ -240,6 +287,66 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_wall_mirror_makes_the_filter_exact_for_fields_that_vanish_on_the_walls() {
+        // u = x y vanishes on the left and bottom walls (x = 0, y = 0, half a node outside
+        // the first nodes) and is antisymmetric about both, as the mirror assumes; the
+        // filter reproduces bilinear fields, so near that corner it must leave u alone.
+        let s = Shape::new(12, 10);
+        let walls = Boundaries::cavity(0.0);
+        let mut a = zeros(s);
+        for j in 0..10 {
+            for i in 0..12 {
+                a[s.idx(i, j)] = (i as f64 + 0.5) * (j as f64 + 0.5);
+            }
+        }
+        let before = a.clone();
+        let mut tmp = zeros(s);
+        filter(&mut a, &mut tmp, s, |f| fill_velocity_halo(f, s, &walls, 0));
+        for j in 0..2 {
+            for i in 0..2 {
+                let at = s.idx(i, j);
+                assert!(
+                    (a[at] - before[at]).abs() < 1e-14,
+                    "({i}, {j}): {} vs {}",
+                    a[at],
+                    before[at]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_mirror_continues_a_couette_profile_through_a_moving_lid() {
+        let (nx, ny, lid) = (6, 8, 0.05);
+        let s = Shape::new(nx, ny);
+        let b = Boundaries {
+            top: Side::MovingWall { speed: lid },
+            ..Boundaries::channel()
+        };
+        let profile = |j: isize| lid * (j as f64 + 0.5) / ny as f64;
+        let mut a = zeros(s);
+        for j in 0..ny as isize {
+            for i in 0..nx as isize {
+                a[s.idx(i, j)] = profile(j);
+            }
+        }
+        fill_velocity_halo(&mut a, s, &b, 0);
+        for j in [-2, -1, ny as isize, ny as isize + 1] {
+            for i in -2..nx as isize + 2 {
+                assert!(
+                    (a[s.idx(i, j)] - profile(j)).abs() < 1e-15,
+                    "ghost ({i}, {j})"
+                );
+            }
+        }
+        // The wall-normal component has no wall velocity: it is mirrored to −u.
+        let mut v = zeros(s);
+        v[s.idx(3, 0)] = 1e-3;
+        fill_velocity_halo(&mut v, s, &b, 1);
+        assert_eq!(v[s.idx(3, -1)], -1e-3);
+    }
+
+    #[test]
     fn the_filter_keeps_constants_and_smooth_waves_and_removes_the_grid_mode() {
         let s = Shape::new(16, 8);
         let mut tmp = zeros(s);
@@ -255,8 +362,8 @@ mod tests {
             }
         }
         let before = a.clone();
-        filter(&mut a, &mut tmp, s);
-        filter(&mut grid, &mut tmp, s);
+        filter(&mut a, &mut tmp, s, |f| fill_periodic(f, s));
+        filter(&mut grid, &mut tmp, s, |f| fill_periodic(f, s));
         let k = 2.0 * std::f64::consts::PI / 16.0;
         // Transfer function 1 − (k⁴/16)(…): the smooth wave changes at O(k⁴).
         for j in 0..8 {
