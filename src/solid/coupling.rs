@@ -187,45 +187,36 @@ impl SolidState {
         let at = |c: usize, i: isize, j: isize| d[c][s.idx(i, j)];
         let mut grad: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; s.nx + 1]);
         for j in 0..=s.ny as isize {
-            // x-faces (i − ½, j) of row j, i = 0..=nx (none for the row above the grid).
+            // x-faces (i − ½, j) of row j, i = 0..=nx (none for the row above the grid):
+            // block[r][k] is node (i − 1 + k, j − 1 + r).
             if j < s.ny as isize {
-                for i in 0..=s.nx as isize {
+                let gradient = |i: isize| {
                     let block = |c| {
                         std::array::from_fn(|r| {
                             std::array::from_fn(|k| at(c, i - 1 + k as isize, j - 1 + r as isize))
                         })
                     };
-                    let g = x_face_gradient(block(0), block(1));
-                    for (q, v) in g.into_iter().enumerate() {
-                        grad[q][i as usize] = v;
-                    }
-                }
-                let start = s.idx(0, j);
-                let [sxx, sxy, syy] = &mut self.x_faces;
-                let out = [sxx, sxy, syy].map(|a| &mut a[start..start + s.nx + 1]);
-                stress_faces(
-                    Width::X8,
-                    std::array::from_fn(|q| grad[q].as_slice()),
-                    out,
+                    x_face_gradient(block(0), block(1))
+                };
+                face_row(
+                    &mut self.x_faces,
+                    s.idx(0, j),
+                    s.nx + 1,
+                    &mut grad,
+                    gradient,
                     m,
                 );
             }
-            // y-faces (i, j − ½) of row j, i = 0..nx.
-            for i in 0..s.nx as isize {
+            // y-faces (i, j − ½) of row j, i = 0..nx: block[k][r] is node (i − 1 + k, j − 1 + r).
+            let gradient = |i: isize| {
                 let block = |c| {
                     std::array::from_fn(|k| {
                         std::array::from_fn(|r| at(c, i - 1 + k as isize, j - 1 + r as isize))
                     })
                 };
-                let g = y_face_gradient(block(0), block(1));
-                for (q, v) in g.into_iter().enumerate() {
-                    grad[q][i as usize] = v;
-                }
-            }
-            let start = s.idx(0, j);
-            let [sxx, sxy, syy] = &mut self.y_faces;
-            let out = [sxx, sxy, syy].map(|a| &mut a[start..start + s.nx]);
-            stress_faces(Width::X8, std::array::from_fn(|q| &grad[q][..s.nx]), out, m);
+                y_face_gradient(block(0), block(1))
+            };
+            face_row(&mut self.y_faces, s.idx(0, j), s.nx, &mut grad, gradient, m);
         }
         let (xf, yf) = (&self.x_faces, &self.y_faces);
         for j in 0..s.ny as isize {
@@ -236,6 +227,31 @@ impl SolidState {
             }
         }
     }
+}
+
+/// The stress of `count` faces of one row, stored from `start` on: their displacement
+/// gradients gathered into `grad`, then evaluated in SIMD lanes.
+fn face_row(
+    faces: &mut [Vec<f64>; 3],
+    start: usize,
+    count: usize,
+    grad: &mut [Vec<f64>; 4],
+    gradient: impl Fn(isize) -> [f64; 4],
+    m: Material,
+) {
+    for (i, g) in (0..count).map(|i| (i, gradient(i as isize))) {
+        for (column, v) in grad.iter_mut().zip(g) {
+            column[i] = v;
+        }
+    }
+    let [sxx, sxy, syy] = faces;
+    let out = [sxx, sxy, syy].map(|a| &mut a[start..start + count]);
+    stress_faces(
+        Width::X8,
+        std::array::from_fn(|q| &grad[q][..count]),
+        out,
+        m,
+    );
 }
 
 /// Filters `a` in x, then in y, with [`FILTER`], using `tmp` as scratch; `fill` fills
