@@ -29,6 +29,14 @@ pub enum Error {
     /// The worker threads could not be started.
     #[error("{0}")]
     Threads(String),
+    /// A body could not be represented or advanced.
+    #[error("bodies[{body}]: {what}")]
+    Solid {
+        /// The body's index.
+        body: usize,
+        /// What went wrong, with the node and the way out where there is one.
+        what: String,
+    },
 }
 
 impl Error {

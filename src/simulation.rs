@@ -4,7 +4,7 @@ use crate::boundary::{Boundaries, fill_ghosts, fill_ghosts_but_periodic_x, fold_
 use crate::config::{Config, Forcing, Initial, check_field, check_labels};
 use crate::error::{Error, Result, finite};
 use crate::lattice::{Field, Lattice, Shape};
-use crate::solid::SolidState;
+use crate::solid::{Domain, Solid, SolidState, WindowedBody};
 use crate::step::{
     Coefficients, InPlaceStep, fused_step, in_place_step, initialise, reference_step,
 };
@@ -93,7 +93,11 @@ pub struct Simulation {
     requested: Option<Variant>,
     tiling: Tiling,
     workers: std::sync::Arc<Workers>,
-    solids: Vec<SolidState>,
+    solids: Vec<Solid>,
+    /// The driving force density, applied where there is no solid.
+    driving: [f64; 2],
+    /// Why the run stopped, if it did.
+    failure: Option<Error>,
     steps: u64,
 }
 
@@ -144,6 +148,11 @@ impl Simulation {
             tiling: Tiling::new(height, config.ny),
             workers: std::sync::Arc::new(Workers::new(threads, config.pin_threads)?),
             solids: Vec::new(),
+            driving: match config.forcing {
+                Forcing::Uniform(f) => f,
+                Forcing::Field { .. } => [0.0, 0.0],
+            },
+            failure: None,
             steps: 0,
         };
         sim.store_forcing(&config.forcing);
@@ -151,16 +160,28 @@ impl Simulation {
             sim.store_labels(&labels);
         }
         if !config.bodies.is_empty() {
+            if matches!(config.forcing, Forcing::Field { .. }) {
+                return Err(Error::out_of_range(
+                    "forcing",
+                    "a per-node field",
+                    "with bodies the driving force must be uniform (it is applied where there is fluid)",
+                ));
+            }
+            let domain = sim.domain();
             let (u, _) = sim.lattice.velocity_and_force_mut();
-            sim.solids = config
-                .bodies
-                .iter()
-                .map(|b| SolidState::new(b, shape, u))
-                .collect();
-            // F₀ from ξ₀ (SPEC §4 "Initial state"); the body fills the domain, so the
-            // driving force, applied only where there is no solid, vanishes.
+            let mut solids = Vec::with_capacity(config.bodies.len());
+            for (k, b) in config.bodies.iter().enumerate() {
+                solids.push(match b.shape {
+                    crate::solid::BodyShape::WholeDomain => {
+                        Solid::Whole(Box::new(SolidState::new(b, shape, u)))
+                    }
+                    _ => Solid::Windowed(Box::new(WindowedBody::new(k, b, &domain, u)?)),
+                });
+            }
+            sim.solids = solids;
+            // F₀ from ξ₀ (SPEC §4 "Initial state"), before the initial collision.
             sim.coefficients.uniform_force = None;
-            sim.solid_force();
+            sim.solid_force()?;
         }
         sim.check_kernel()?;
         initialise(&mut sim.lattice, &sim.coefficients);
@@ -265,16 +286,47 @@ impl Simulation {
         self.run(1);
     }
 
-    /// Advances `n` time steps, the worker threads spinning between steps.
+    /// Advances `n` time steps, the worker threads spinning between steps. If a body
+    /// cannot be advanced (see [`Simulation::try_run`]) the run stops there and
+    /// [`Simulation::failure`] says why; later calls do nothing.
     pub fn run(&mut self, n: u64) {
+        if let Err(e) = self.try_run(n) {
+            self.failure = Some(e);
+        }
+    }
+
+    /// Advances `n` time steps, or stops at the first step a body cannot take (a band
+    /// node that cannot be fitted, a body stretched beyond its band) with that error.
+    pub fn try_run(&mut self, n: u64) -> Result<()> {
+        if let Some(e) = &self.failure {
+            return Err(Error::Solid {
+                body: match e {
+                    Error::Solid { body, .. } => *body,
+                    _ => 0,
+                },
+                what: format!("the run stopped earlier: {e}"),
+            });
+        }
         let workers = std::sync::Arc::clone(&self.workers);
-        workers.with_team(|team| self.advance(team, n));
+        workers.with_team(|team| self.advance(team, n))
+    }
+
+    /// Why the run stopped, if it did.
+    pub fn failure(&self) -> Option<&Error> {
+        self.failure.as_ref()
+    }
+
+    fn domain(&self) -> Domain {
+        Domain {
+            shape: self.lattice.shape(),
+            boundaries: self.boundaries,
+        }
     }
 
     /// Advances `n` steps inside the team. An in-place kernel takes its steps in pairs
     /// (streaming, then local); a step left over takes the two-buffer kernel of the same
     /// width, whose arithmetic is the same, so the bits do not depend on the split.
-    fn advance(&mut self, team: &Team, n: u64) {
+    fn advance(&mut self, team: &Team, n: u64) -> Result<()> {
         let kernel = self.kernel();
         let mut left = n;
         while left > 0 {
@@ -285,37 +337,73 @@ impl Simulation {
                     specialisation,
                 } if left >= 2 => {
                     for kind in [InPlaceStep::Stream, InPlaceStep::Local] {
-                        self.solid_step();
+                        self.solid_step()?;
                         self.in_place_half(team, width, specialisation, kind);
                     }
                     left -= 2;
                 }
                 _ => {
-                    self.solid_step();
+                    self.solid_step()?;
                     self.one_step(team, kernel);
                     left -= 1;
                 }
             }
         }
+        Ok(())
     }
 
     /// SPEC §4 steps 1–6 for every body: advect d with the filtered mid-step velocity,
     /// then the stress and its divergence as the force of the coming LB step.
-    fn solid_step(&mut self) {
+    fn solid_step(&mut self) -> Result<()> {
         if self.solids.is_empty() {
-            return;
+            return Ok(());
         }
+        let domain = self.domain();
         let (u, _) = self.lattice.velocity_and_force_mut();
         for solid in &mut self.solids {
-            solid.advect(u, &self.boundaries);
+            match solid {
+                Solid::Whole(s) => s.advect(u, &self.boundaries),
+                Solid::Windowed(w) => w.advect(&domain, u)?,
+            }
         }
-        self.solid_force();
+        self.solid_force()
     }
 
-    fn solid_force(&mut self) {
+    /// The force of the coming LB step: the driving force where there is fluid plus
+    /// every body's ∇·(Hσ).
+    fn solid_force(&mut self) -> Result<()> {
+        let domain = self.domain();
+        let shape = domain.shape;
+        let driving = self.driving;
         let (_, [fx, fy]) = self.lattice.velocity_and_force_mut();
+        if self.solids.iter().any(|s| matches!(s, Solid::Windowed(_))) {
+            fill_interior(fx, shape, |_| driving[0]);
+            fill_interior(fy, shape, |_| driving[1]);
+        }
         for solid in &mut self.solids {
-            solid.force(fx, fy);
+            match solid {
+                Solid::Whole(s) => s.force(fx, fy),
+                Solid::Windowed(w) => w.add_force(&domain, [&mut *fx, &mut *fy], driving)?,
+            }
+        }
+        Ok(())
+    }
+
+    /// The largest |Hσ| component at the faces of body `k`, if it has a shape.
+    pub fn body_max_stress(&self, k: usize) -> Option<Result<f64>> {
+        match self.solids.get(k)? {
+            Solid::Whole(_) => None,
+            Solid::Windowed(w) => Some(w.max_stress()),
+        }
+    }
+
+    /// The area (Σ H over the nodes) and H-weighted centroid of body `k`, in lattice
+    /// units, the centroid unwrapped across periodic edges; `None` for a body that fills
+    /// the domain or does not exist.
+    pub fn body_area_and_centroid(&self, k: usize) -> Option<(f64, [f64; 2])> {
+        match self.solids.get(k)? {
+            Solid::Whole(_) => None,
+            Solid::Windowed(w) => Some(w.area_and_centroid()),
         }
     }
 
@@ -367,12 +455,14 @@ impl Simulation {
         self.steps += 1;
     }
 
-    /// The displacement d = x − ξ of body `k` (x and y components), if it exists.
+    /// The displacement d = x − ξ of body `k` (x and y components) if it fills the whole
+    /// domain (bodies with a shape keep theirs in a window that follows them).
     pub fn displacement(&self, k: usize) -> Option<[Grid<'_>; 2]> {
         let shape = self.lattice.shape();
-        self.solids
-            .get(k)
-            .map(|s| s.displacement().map(|data| Grid { data, shape }))
+        match self.solids.get(k)? {
+            Solid::Whole(s) => Some(s.displacement().map(|data| Grid { data, shape })),
+            Solid::Windowed(_) => None,
+        }
     }
 
     /// The force density of the last step (x and y).

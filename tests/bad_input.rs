@@ -185,13 +185,32 @@ fn convergence_studies_refuse_bad_grids_and_drifts() {
 }
 
 #[test]
-fn bodies_with_a_shape_are_refused_until_the_band_exists() {
-    let mut config = Config::new(32, 32, 0.8);
-    let mut body = lbrmt::Body::whole_domain(1e-3, 3e-3);
-    body.shape = lbrmt::BodyShape::Disc {
-        center: [16.0, 16.0],
-        radius: 5.0,
+fn shaped_bodies_outside_the_domain_too_close_or_with_unsupported_options_are_refused() {
+    use lbrmt::{Body, BodyShape};
+    let disc = |x: f64, y: f64, r: f64| {
+        let mut b = Body::whole_domain(1e-3, 3e-3);
+        b.shape = BodyShape::Disc {
+            center: [x, y],
+            radius: r,
+        };
+        b
     };
-    config.bodies = vec![body];
-    refused(config, &["bodies[0].shape", "not built yet"]);
+    let mut config = Config::new(64, 32, 0.8);
+    config.boundaries = Boundaries::channel();
+    config.bodies = vec![disc(32.0, 30.0, 5.0)];
+    refused(config, &["bodies[0]", "outside the domain"]);
+
+    let mut config = Config::new(64, 32, 0.8);
+    config.bodies = vec![disc(20.0, 16.0, 5.0), disc(34.0, 16.0, 5.0)];
+    refused(config, &["bodies[0] and bodies[1]", "bands may overlap"]);
+
+    let mut config = Config::new(24, 24, 0.8);
+    config.bodies = vec![disc(12.0, 12.0, 9.0)];
+    refused(config, &["bodies[0]", "do not fit in the domain"]);
+
+    let mut config = Config::new(64, 32, 0.8);
+    let mut b = disc(32.0, 16.0, 5.0);
+    b.tau = Some(1.0);
+    config.bodies = vec![b];
+    refused(config, &["bodies[0].tau = 1", "fluid's τ"]);
 }

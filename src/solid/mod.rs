@@ -1,16 +1,27 @@
 //! Soft solids by the reference map technique (SPEC §4).
 //!
 //! A body's state is its displacement d = x − ξ, advected with the fluid; its stress
-//! enters the fluid as the force density ∇·σ. So far only a body that fills the whole
-//! periodic domain is supported (the shear wave of SPEC §6): it needs no level set, band
-//! or window. Bodies with a shape, a band and a window that follows them come next.
+//! enters the fluid as the force density ∇·σ. A body that fills the whole periodic domain
+//! (the shear wave of SPEC §6) needs no level set, band or window; a body with a shape
+//! lives in a window that follows it (`window.rs`), with its level set and band.
 
 pub mod band;
 mod coupling;
 mod shape;
 pub mod stability;
+mod window;
 
 pub(crate) use coupling::SolidState;
+pub(crate) use window::{Domain, WindowedBody};
+
+/// A body's state during a run.
+#[derive(Clone, Debug)]
+pub(crate) enum Solid {
+    /// A body that fills the whole periodic domain.
+    Whole(Box<SolidState>),
+    /// A body with a shape, in a window that follows it.
+    Windowed(Box<WindowedBody>),
+}
 pub use shape::{BodyShape, STAR_POINTS};
 
 use crate::boundary::Boundaries;
@@ -89,15 +100,20 @@ pub(crate) fn validate(bodies: &[Body], boundaries: &Boundaries, nodes: usize) -
             | BodyShape::Disc { .. }
             | BodyShape::Star { .. }
             | BodyShape::Polygon { .. } => {
-                return Err(Error::out_of_range(
-                    name("shape"),
-                    format!("{:?}", body.shape)
-                        .split_whitespace()
-                        .next()
-                        .unwrap_or("a shape"),
-                    "only a body that fills the whole periodic domain is supported so far \
-                     (bodies with a shape need the level set and band, not built yet)",
-                ));
+                if let Some(tau) = body.tau {
+                    return Err(Error::out_of_range(
+                        name("tau"),
+                        tau,
+                        "a body with a shape relaxes with the fluid's τ for now (leave it unset)",
+                    ));
+                }
+                if body.initial_displacement.is_some() {
+                    return Err(Error::out_of_range(
+                        name("initial_displacement"),
+                        "given",
+                        "a body with a shape starts undeformed (ξ = x) for now",
+                    ));
+                }
             }
             BodyShape::WholeDomain => {
                 if !(boundaries.periodic_x() && boundaries.periodic_y()) {
@@ -115,6 +131,27 @@ pub(crate) fn validate(bodies: &[Body], boundaries: &Boundaries, nodes: usize) -
                         "a body that fills the whole domain must be the only one",
                     ));
                 }
+            }
+        }
+    }
+    // Overlapping bands need contact forces, which come later (SPEC §4).
+    let reach = f64::from(lbrmt_kernels::stress::BLUR_HALF_WIDTH.ceil() as u8 + 4);
+    let boxes: Vec<_> = bodies
+        .iter()
+        .filter_map(|b| b.shape.bounding_box())
+        .collect();
+    for a in 0..boxes.len() {
+        for b in a + 1..boxes.len() {
+            let apart = (0..2).any(|k| {
+                boxes[a].1[k] + reach < boxes[b].0[k] - reach
+                    || boxes[b].1[k] + reach < boxes[a].0[k] - reach
+            });
+            if !apart {
+                return Err(Error::Conflict {
+                    first: format!("bodies[{a}]"),
+                    second: format!("bodies[{b}]"),
+                    why: "their bands may overlap, which needs contact forces (not built yet): move them apart".into(),
+                });
             }
         }
     }

@@ -147,6 +147,43 @@ impl BodyShape {
         }
     }
 
+    /// The smallest axis-aligned box holding the shape, `(min, max)`; `None` for the
+    /// whole domain.
+    pub fn bounding_box(&self) -> Option<([f64; 2], [f64; 2])> {
+        let around =
+            |c: [f64; 2], hx: f64, hy: f64| Some(([c[0] - hx, c[1] - hy], [c[0] + hx, c[1] + hy]));
+        let of_points = |v: &[[f64; 2]]| {
+            let fold = |f: fn(f64, f64) -> f64, start: f64, k: usize| {
+                v.iter().map(|p| p[k]).fold(start, f)
+            };
+            Some((
+                [
+                    fold(f64::min, f64::INFINITY, 0),
+                    fold(f64::min, f64::INFINITY, 1),
+                ],
+                [
+                    fold(f64::max, f64::NEG_INFINITY, 0),
+                    fold(f64::max, f64::NEG_INFINITY, 1),
+                ],
+            ))
+        };
+        match self {
+            BodyShape::WholeDomain => None,
+            BodyShape::Rectangle {
+                center,
+                width,
+                height,
+            } => around(*center, width / 2.0, height / 2.0),
+            BodyShape::Disc { center, radius } => around(*center, *radius, *radius),
+            BodyShape::Star {
+                center,
+                tip_radius,
+                valley_radius,
+            } => of_points(&Self::star_vertices(*center, *tip_radius, *valley_radius)),
+            BodyShape::Polygon { vertices } => of_points(vertices),
+        }
+    }
+
     /// The signed distance φ₀ at reference point `p` (negative inside); `None` for the
     /// whole domain, which has no boundary.
     pub fn signed_distance(&self, p: [f64; 2]) -> Option<f64> {

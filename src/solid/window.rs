@@ -1,0 +1,609 @@
+//! A body with a shape, kept in a dense window that follows it (SPEC §4).
+//!
+//! The window is a box of nodes in unwrapped coordinates: along a periodic axis its
+//! nodes may lie beyond the domain and map to grid nodes modulo its size, so d = x − ξ
+//! stays continuous as the body crosses the edge; along a walled axis it is clipped to
+//! the domain. Work is proportional to the window's area, not the domain's.
+
+// Node loops index several parallel arrays (d, φ, layers, ū) by one node index; zipped
+// iterators over five arrays would hide more than they show.
+#![allow(clippy::needless_range_loop)]
+
+use super::band::{self, NO_LAYER};
+use super::{Body, BodyShape};
+use crate::boundary::{Boundaries, Side};
+use crate::error::{Error, Result};
+use crate::lattice::Shape;
+use lbrmt_kernels::advect::eno2_masked;
+use lbrmt_kernels::stress::{
+    BLUR_HALF_WIDTH, Material, cauchy_stress, smoothed_heaviside, x_face_gradient, y_face_gradient,
+};
+
+/// Nodes between the band and the window's edge after the window moves.
+const MARGIN: isize = 4;
+/// The window moves when the band comes within this many nodes of its edge.
+const SHIFT_WITHIN: isize = 2;
+/// The advection velocity's filter (see `coupling`).
+const FILTER: [f64; 5] = [
+    -1.0 / 16.0,
+    4.0 / 16.0,
+    10.0 / 16.0,
+    4.0 / 16.0,
+    -1.0 / 16.0,
+];
+/// The ring of nodes around the window over which the advection velocity is formed.
+const RING: isize = 2;
+
+/// The domain a window lives in.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Domain {
+    pub shape: Shape,
+    pub boundaries: Boundaries,
+}
+
+impl Domain {
+    fn periodic(&self, axis: usize) -> bool {
+        if axis == 0 {
+            self.boundaries.periodic_x()
+        } else {
+            self.boundaries.periodic_y()
+        }
+    }
+
+    fn extent(&self, axis: usize) -> isize {
+        (if axis == 0 {
+            self.shape.nx
+        } else {
+            self.shape.ny
+        }) as isize
+    }
+
+    /// The grid node of unwrapped node `(i, j)`, if it lies in the domain.
+    fn node(&self, i: isize, j: isize) -> Option<(isize, isize)> {
+        let wrap = |v: isize, axis: usize| {
+            let n = self.extent(axis);
+            if self.periodic(axis) {
+                Some(v.rem_euclid(n))
+            } else {
+                (0..n).contains(&v).then_some(v)
+            }
+        };
+        Some((wrap(i, 0)?, wrap(j, 1)?))
+    }
+}
+
+/// A body's window and fields.
+#[derive(Clone, Debug)]
+pub(crate) struct WindowedBody {
+    index: usize,
+    shape: BodyShape,
+    material: Material,
+    layers: u8,
+    blur: f64,
+    filter: bool,
+    /// Unwrapped index of the window's first node, and the window's size.
+    origin: [isize; 2],
+    size: [usize; 2],
+    d: [Vec<f64>; 2],
+    phi: Vec<f64>,
+    layer: Vec<u8>,
+    /// u^(n−1) at the window and its ring, remembered for the mid-step velocity.
+    previous_u: [Vec<f64>; 2],
+}
+
+fn solid_error(index: usize, what: String) -> Error {
+    Error::Solid { body: index, what }
+}
+
+impl WindowedBody {
+    /// The body at t = 0 (ξ = x), its window around its shape and band.
+    pub fn new(index: usize, body: &Body, domain: &Domain, u: [&[f64]; 2]) -> Result<Self> {
+        let (lo, hi) = body.shape.bounding_box().expect("a body with a shape");
+        let layers = (BLUR_HALF_WIDTH.ceil() as u8) + 3;
+        let pad = isize::from(layers) + MARGIN + 1;
+        let mut origin = [0; 2];
+        let mut end = [0; 2];
+        for axis in 0..2 {
+            origin[axis] = lo[axis].floor() as isize - pad;
+            end[axis] = hi[axis].ceil() as isize + pad;
+            let n = domain.extent(axis);
+            if domain.periodic(axis) {
+                if end[axis] - origin[axis] > n {
+                    return Err(solid_error(
+                        index,
+                        format!(
+                            "the body and its band ({} nodes) do not fit in the domain ({n} nodes) along axis {axis}",
+                            end[axis] - origin[axis]
+                        ),
+                    ));
+                }
+            } else {
+                if lo[axis] < 0.0 || hi[axis] > n as f64 {
+                    return Err(solid_error(
+                        index,
+                        format!("the body reaches outside the domain [0, {n}] along axis {axis}"),
+                    ));
+                }
+                origin[axis] = origin[axis].max(0);
+                end[axis] = end[axis].min(n);
+            }
+        }
+        let size = [(end[0] - origin[0]) as usize, (end[1] - origin[1]) as usize];
+        let nodes = size[0] * size[1];
+        let mut w = WindowedBody {
+            index,
+            shape: body.shape.clone(),
+            material: body.material,
+            layers,
+            blur: BLUR_HALF_WIDTH,
+            filter: body.filter_velocity,
+            origin,
+            size,
+            d: [vec![0.0; nodes], vec![0.0; nodes]],
+            phi: vec![f64::INFINITY; nodes],
+            layer: vec![NO_LAYER; nodes],
+            previous_u: [Vec::new(), Vec::new()],
+        };
+        for k in 0..nodes {
+            let x = w.position(k);
+            w.phi[k] = w.shape.signed_distance(x).expect("a body with a shape");
+            w.layer[k] = if w.phi[k] < 0.0 { 0 } else { NO_LAYER };
+        }
+        w.extrapolate()?;
+        let ring = w.ring_nodes();
+        w.previous_u = [vec![f64::NAN; ring], vec![f64::NAN; ring]];
+        w.remember_velocity(domain, u);
+        Ok(w)
+    }
+
+    fn position(&self, k: usize) -> [f64; 2] {
+        let (a, b) = (k % self.size[0], k / self.size[0]);
+        [
+            (self.origin[0] + a as isize) as f64 + 0.5,
+            (self.origin[1] + b as isize) as f64 + 0.5,
+        ]
+    }
+
+    fn ring_size(&self) -> [usize; 2] {
+        [
+            self.size[0] + 2 * RING as usize,
+            self.size[1] + 2 * RING as usize,
+        ]
+    }
+
+    fn ring_nodes(&self) -> usize {
+        let s = self.ring_size();
+        s[0] * s[1]
+    }
+
+    fn remember_velocity(&mut self, domain: &Domain, u: [&[f64]; 2]) {
+        let rs = self.ring_size();
+        for k in 0..rs[0] * rs[1] {
+            let (i, j) = (
+                self.origin[0] - RING + (k % rs[0]) as isize,
+                self.origin[1] - RING + (k / rs[0]) as isize,
+            );
+            if let Some((gi, gj)) = domain.node(i, j) {
+                for c in 0..2 {
+                    self.previous_u[c][k] = u[c][domain.shape.idx(gi, gj)];
+                }
+            }
+        }
+    }
+
+    /// Layers from φ and the band's d; checks that the outer layer carries no stress.
+    fn extrapolate(&mut self) -> Result<()> {
+        for (p, l) in self.phi.iter_mut().zip(&self.layer) {
+            if *l == NO_LAYER {
+                *p = f64::INFINITY;
+            }
+        }
+        let [dx, dy] = &mut self.d;
+        band::extrapolate(&self.phi, [dx, dy], &mut self.layer, (self.size[0], self.size[1]), self.layers).map_err(|e| {
+            let (i, j) = (self.origin[0] + e.node.0 as isize, self.origin[1] + e.node.1 as isize);
+            solid_error(
+                self.index,
+                format!("band node ({i}, {j}) of layer {} cannot be fitted ({} donors): the body is too thin here", e.layer, e.donors),
+            )
+        })?;
+        for k in 0..self.phi.len() {
+            match self.layer[k] {
+                NO_LAYER => {
+                    self.phi[k] = f64::INFINITY;
+                    self.d[0][k] = 0.0;
+                    self.d[1][k] = 0.0;
+                }
+                0 => {}
+                l => {
+                    let x = self.position(k);
+                    self.phi[k] = self
+                        .shape
+                        .signed_distance([x[0] - self.d[0][k], x[1] - self.d[1][k]])
+                        .expect("a shape");
+                    if l == self.layers && smoothed_heaviside(self.phi[k], self.blur) > 0.0 {
+                        return Err(solid_error(self.index, "the outer band layer lies inside the interface: the body is stretched too strongly for the band".into()));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Steps 1–4: the filtered mid-step velocity, Heun + ENO2 advection of d on every
+    /// node that has d, relabelling, the band; then the window follows the body.
+    pub fn advect(&mut self, domain: &Domain, u: [&[f64]; 2]) -> Result<()> {
+        let ubar = self.advection_velocity(domain, u);
+        let [w, h] = self.size;
+        let has = |layer: &[u8], a: isize, b: isize| {
+            a >= 0
+                && b >= 0
+                && (a as usize) < w
+                && (b as usize) < h
+                && layer[b as usize * w + a as usize] != NO_LAYER
+        };
+        let rate = |d: &[Vec<f64>; 2], out: &mut [Vec<f64>; 2]| {
+            for k in 0..w * h {
+                if self.layer[k] == NO_LAYER {
+                    continue;
+                }
+                let (a, b) = ((k % w) as isize, (k / w) as isize);
+                let (uu, vv) = (ubar[0][k], ubar[1][k]);
+                let mask_x: [bool; 5] =
+                    std::array::from_fn(|o| has(&self.layer, a + o as isize - 2, b));
+                let mask_y: [bool; 5] =
+                    std::array::from_fn(|o| has(&self.layer, a, b + o as isize - 2));
+                let at = |c: usize, aa: isize, bb: isize, m: bool| {
+                    if m {
+                        d[c][bb as usize * w + aa as usize]
+                    } else {
+                        0.0
+                    }
+                };
+                for c in 0..2 {
+                    let qx: [f64; 5] =
+                        std::array::from_fn(|o| at(c, a + o as isize - 2, b, mask_x[o]));
+                    let qy: [f64; 5] =
+                        std::array::from_fn(|o| at(c, a, b + o as isize - 2, mask_y[o]));
+                    let grad = (eno2_masked(qx, mask_x, uu), eno2_masked(qy, mask_y, vv));
+                    let own = if c == 0 { uu } else { vv };
+                    out[c][k] = own - (uu * grad.0 + vv * grad.1);
+                }
+            }
+        };
+        let mut r1 = [vec![0.0; w * h], vec![0.0; w * h]];
+        rate(&self.d, &mut r1);
+        let mut star = self.d.clone();
+        for c in 0..2 {
+            for k in 0..w * h {
+                star[c][k] += r1[c][k];
+            }
+        }
+        let mut r2 = [vec![0.0; w * h], vec![0.0; w * h]];
+        rate(&star, &mut r2);
+        for k in 0..w * h {
+            if self.layer[k] == NO_LAYER {
+                continue;
+            }
+            for c in 0..2 {
+                self.d[c][k] += 0.5 * (r1[c][k] + r2[c][k]);
+            }
+            let x = self.position(k);
+            self.phi[k] = self
+                .shape
+                .signed_distance([x[0] - self.d[0][k], x[1] - self.d[1][k]])
+                .expect("a shape");
+        }
+        self.extrapolate()?;
+        self.follow(domain);
+        Ok(())
+    }
+
+    /// ū = 1.5 u^(n−1) − 0.5 u^(n−2) on the window and its ring, mirrored at walls,
+    /// filtered; returned on the window's nodes.
+    fn advection_velocity(&mut self, domain: &Domain, u: [&[f64]; 2]) -> [Vec<f64>; 2] {
+        let rs = self.ring_size();
+        let mut ub = [vec![f64::NAN; rs[0] * rs[1]], vec![f64::NAN; rs[0] * rs[1]]];
+        let unwrapped = |k: usize| {
+            (
+                self.origin[0] - RING + (k % rs[0]) as isize,
+                self.origin[1] - RING + (k / rs[0]) as isize,
+            )
+        };
+        for k in 0..rs[0] * rs[1] {
+            let (i, j) = unwrapped(k);
+            if let Some((gi, gj)) = domain.node(i, j) {
+                for c in 0..2 {
+                    let now = u[c][domain.shape.idx(gi, gj)];
+                    let before = if self.previous_u[c][k].is_nan() {
+                        now
+                    } else {
+                        self.previous_u[c][k]
+                    };
+                    ub[c][k] = 1.5 * now - 0.5 * before;
+                    self.previous_u[c][k] = now;
+                }
+            }
+        }
+        // Walls: u_ghost = 2 u_w − u_mirror, along x first, then along y.
+        for axis in 0..2 {
+            if domain.periodic(axis) {
+                continue;
+            }
+            let n = domain.extent(axis);
+            let b = domain.boundaries;
+            let (low, high) = if axis == 0 {
+                (b.left, b.right)
+            } else {
+                (b.bottom, b.top)
+            };
+            for k in 0..rs[0] * rs[1] {
+                let (i, j) = unwrapped(k);
+                let v = if axis == 0 { i } else { j };
+                let (mirror, side) = if v < 0 {
+                    (-1 - v, low)
+                } else if v >= n {
+                    (2 * n - 1 - v, high)
+                } else {
+                    continue;
+                };
+                let (mi, mj) = if axis == 0 { (mirror, j) } else { (i, mirror) };
+                let (ma, mb) = (mi - (self.origin[0] - RING), mj - (self.origin[1] - RING));
+                if ma < 0 || mb < 0 || ma >= rs[0] as isize || mb >= rs[1] as isize {
+                    continue;
+                }
+                let m = mb as usize * rs[0] + ma as usize;
+                for c in 0..2 {
+                    let tangential = if axis == 0 { 1 } else { 0 };
+                    let uw = match side {
+                        Side::MovingWall { speed } if c == tangential => speed,
+                        _ => 0.0,
+                    };
+                    ub[c][k] = 2.0 * uw - ub[c][m];
+                }
+            }
+        }
+        let [w, h] = self.size;
+        let r = RING as usize;
+        let mut out = [vec![0.0; w * h], vec![0.0; w * h]];
+        for c in 0..2 {
+            if !self.filter {
+                for b in 0..h {
+                    for a in 0..w {
+                        out[c][b * w + a] = ub[c][(b + r) * rs[0] + a + r];
+                    }
+                }
+                continue;
+            }
+            // x pass on every ring row, for the window's columns; then the y pass.
+            let mut tmp = vec![0.0; w * rs[1]];
+            for b in 0..rs[1] {
+                for a in 0..w {
+                    tmp[b * w + a] = (0..5).map(|o| FILTER[o] * ub[c][b * rs[0] + a + o]).sum();
+                }
+            }
+            for b in 0..h {
+                for a in 0..w {
+                    out[c][b * w + a] = (0..5).map(|o| FILTER[o] * tmp[(b + o) * w + a]).sum();
+                }
+            }
+        }
+        out
+    }
+
+    /// Moves (and if needed grows) the window when the band nears its edge: centred on
+    /// the band's box, at least [`MARGIN`] nodes beyond it; clipped at walls.
+    fn follow(&mut self, domain: &Domain) {
+        let [w, h] = self.size;
+        let (mut lo, mut hi) = ([isize::MAX; 2], [isize::MIN; 2]);
+        for k in 0..w * h {
+            if self.layer[k] != NO_LAYER {
+                let ab = [(k % w) as isize, (k / w) as isize];
+                for axis in 0..2 {
+                    lo[axis] = lo[axis].min(ab[axis]);
+                    hi[axis] = hi[axis].max(ab[axis]);
+                }
+            }
+        }
+        let (mut origin, mut size) = (self.origin, self.size);
+        let mut moved = false;
+        for axis in 0..2 {
+            let extent = self.size[axis] as isize;
+            let n = domain.extent(axis);
+            let wall_low = !domain.periodic(axis) && self.origin[axis] == 0;
+            let wall_high = !domain.periodic(axis) && self.origin[axis] + extent == n;
+            if (lo[axis] >= SHIFT_WITHIN || wall_low)
+                && (hi[axis] <= extent - 1 - SHIFT_WITHIN || wall_high)
+            {
+                continue;
+            }
+            let (first, last) = (
+                self.origin[axis] + lo[axis] - MARGIN,
+                self.origin[axis] + hi[axis] + 1 + MARGIN,
+            );
+            let new_extent = extent.max(last - first);
+            let mut start = (first + last) / 2 - new_extent / 2;
+            let mut stop = start + new_extent;
+            if !domain.periodic(axis) {
+                start = start.max(0);
+                stop = stop.min(n);
+            }
+            origin[axis] = start;
+            size[axis] = (stop - start) as usize;
+            moved = true;
+        }
+        if moved {
+            self.reframe(origin, size);
+        }
+    }
+
+    /// Re-creates the window at `origin` with `size`, keeping what overlaps.
+    fn reframe(&mut self, origin: [isize; 2], size: [usize; 2]) {
+        let nodes = size[0] * size[1];
+        let mut d = [vec![0.0; nodes], vec![0.0; nodes]];
+        let mut phi = vec![f64::INFINITY; nodes];
+        let mut layer = vec![NO_LAYER; nodes];
+        let old = |i: isize, j: isize| {
+            let (a, b) = (i - self.origin[0], j - self.origin[1]);
+            (a >= 0 && b >= 0 && (a as usize) < self.size[0] && (b as usize) < self.size[1])
+                .then(|| b as usize * self.size[0] + a as usize)
+        };
+        for k in 0..nodes {
+            let (i, j) = (
+                origin[0] + (k % size[0]) as isize,
+                origin[1] + (k / size[0]) as isize,
+            );
+            if let Some(o) = old(i, j) {
+                d[0][k] = self.d[0][o];
+                d[1][k] = self.d[1][o];
+                phi[k] = self.phi[o];
+                layer[k] = self.layer[o];
+            }
+        }
+        let ring = [size[0] + 2 * RING as usize, size[1] + 2 * RING as usize];
+        let old_ring = self.ring_size();
+        let mut previous = [
+            vec![f64::NAN; ring[0] * ring[1]],
+            vec![f64::NAN; ring[0] * ring[1]],
+        ];
+        for k in 0..ring[0] * ring[1] {
+            let (i, j) = (
+                origin[0] - RING + (k % ring[0]) as isize,
+                origin[1] - RING + (k / ring[0]) as isize,
+            );
+            let (a, b) = (i - (self.origin[0] - RING), j - (self.origin[1] - RING));
+            if a >= 0 && b >= 0 && (a as usize) < old_ring[0] && (b as usize) < old_ring[1] {
+                let o = b as usize * old_ring[0] + a as usize;
+                previous[0][k] = self.previous_u[0][o];
+                previous[1][k] = self.previous_u[1][o];
+            }
+        }
+        self.origin = origin;
+        self.size = size;
+        self.d = d;
+        self.phi = phi;
+        self.layer = layer;
+        self.previous_u = previous;
+    }
+
+    /// Steps 5–6: the H-weighted stress at every face whose stencil nodes all have d,
+    /// its divergence added to `f`, and the driving force `driving` removed where the
+    /// body is (weighted by the node's H).
+    pub fn add_force(&self, domain: &Domain, f: [&mut [f64]; 2], driving: [f64; 2]) -> Result<()> {
+        let [w, h] = self.size;
+        let (sx, sy) = self.face_stress()?;
+        let [fx, fy] = f;
+        for b in 0..h {
+            for a in 0..w {
+                let k = b * w + a;
+                let (i, j) = (self.origin[0] + a as isize, self.origin[1] + b as isize);
+                let Some((gi, gj)) = domain.node(i, j) else {
+                    continue;
+                };
+                let right = (a + 1 < w).then(|| k + 1);
+                let up = (b + 1 < h).then(|| k + w);
+                let next =
+                    |s: &[Vec<f64>; 3], q: usize, n: Option<usize>| n.map_or(0.0, |n| s[q][n]);
+                let force_x = next(&sx, 0, right) - sx[0][k] + next(&sy, 1, up) - sy[1][k];
+                let force_y = next(&sx, 1, right) - sx[1][k] + next(&sy, 2, up) - sy[2][k];
+                let weight = smoothed_heaviside(self.phi[k], self.blur);
+                let g = domain.shape.idx(gi, gj);
+                fx[g] += force_x - driving[0] * weight;
+                fy[g] += force_y - driving[1] * weight;
+            }
+        }
+        Ok(())
+    }
+
+    /// The largest |Hσ| component over the faces.
+    pub fn max_stress(&self) -> Result<f64> {
+        let (sx, sy) = self.face_stress()?;
+        Ok(sx
+            .iter()
+            .chain(&sy)
+            .flatten()
+            .fold(0.0, |m: f64, v| m.max(v.abs())))
+    }
+
+    /// Hσ at the x-faces (a − ½, b) and y-faces (a, b − ½), stored at (a, b): at every
+    /// face whose stencil nodes all have d; an error where a face with H > 0 lacks one.
+    #[allow(clippy::type_complexity)]
+    fn face_stress(&self) -> Result<([Vec<f64>; 3], [Vec<f64>; 3])> {
+        let [w, h] = self.size;
+        let has = |a: isize, b: isize| {
+            a >= 0
+                && b >= 0
+                && (a as usize) < w
+                && (b as usize) < h
+                && self.layer[b as usize * w + a as usize] != NO_LAYER
+        };
+        let d = |c: usize, a: isize, b: isize| self.d[c][b as usize * w + a as usize];
+        let phi = |a: isize, b: isize| self.phi[b as usize * w + a as usize];
+        let mut sx = [vec![0.0; w * h], vec![0.0; w * h], vec![0.0; w * h]];
+        let mut sy = [vec![0.0; w * h], vec![0.0; w * h], vec![0.0; w * h]];
+        for b in 0..h as isize {
+            for a in 0..w as isize {
+                let k = b as usize * w + a as usize;
+                for (x_face, out) in [(true, &mut sx), (false, &mut sy)] {
+                    let (pa, pb) = if x_face { (a - 1, b) } else { (a, b - 1) };
+                    if !has(a, b) || !has(pa, pb) {
+                        continue;
+                    }
+                    let weight = smoothed_heaviside(0.5 * (phi(a, b) + phi(pa, pb)), self.blur);
+                    if weight == 0.0 {
+                        continue;
+                    }
+                    let stencil = |c: usize| -> Option<[[f64; 2]; 3]> {
+                        let mut block = [[0.0; 2]; 3];
+                        for (r, row) in block.iter_mut().enumerate() {
+                            for (k2, v) in row.iter_mut().enumerate() {
+                                let (na, nb) = if x_face {
+                                    (a - 1 + k2 as isize, b - 1 + r as isize)
+                                } else {
+                                    (a - 1 + r as isize, b - 1 + k2 as isize)
+                                };
+                                if !has(na, nb) {
+                                    return None;
+                                }
+                                *v = d(c, na, nb);
+                            }
+                        }
+                        Some(block)
+                    };
+                    let (Some(bx), Some(by)) = (stencil(0), stencil(1)) else {
+                        let (i, j) = (self.origin[0] + a, self.origin[1] + b);
+                        return Err(solid_error(
+                            self.index,
+                            format!(
+                                "the face at node ({i}, {j}) carries stress but its stencil leaves the band (the body may touch a wall, which is not supported yet)"
+                            ),
+                        ));
+                    };
+                    let grad = if x_face {
+                        x_face_gradient(bx, by)
+                    } else {
+                        y_face_gradient(bx, by)
+                    };
+                    let s = cauchy_stress(grad, self.material);
+                    for q in 0..3 {
+                        out[q][k] = weight * s[q];
+                    }
+                }
+            }
+        }
+        Ok((sx, sy))
+    }
+
+    /// Σ H over the window's nodes (the body's area), and its H-weighted centroid in
+    /// unwrapped coordinates.
+    pub fn area_and_centroid(&self) -> (f64, [f64; 2]) {
+        let (mut area, mut cx, mut cy) = (0.0, 0.0, 0.0);
+        for k in 0..self.phi.len() {
+            let hk = smoothed_heaviside(self.phi[k], self.blur);
+            let x = self.position(k);
+            area += hk;
+            cx += hk * x[0];
+            cy += hk * x[1];
+        }
+        (area, [cx / area, cy / area])
+    }
+}

@@ -1,0 +1,127 @@
+//! Bodies with a shape, in windows that follow them (SPEC §4, §7).
+
+use lbrmt::{Body, BodyShape, Config, Initial, Simulation};
+
+/// A disc carried by a uniform flow once across a periodic box keeps its shape: area
+/// within 0.5 %, centroid at U t within 0.5 node, max |Hσ| below 1e-3 G (SPEC §7). It
+/// crosses the periodic edge on the way, so the window must follow it unwrapped.
+#[test]
+fn a_disc_carried_across_a_periodic_box_keeps_its_shape() {
+    let (nx, ny, u, g) = (64, 40, 0.02, 1e-3);
+    let mut config = Config::new(nx, ny, 0.8);
+    config.initial = Initial::Uniform {
+        rho: 1.0,
+        u: [u, 0.0],
+    };
+    let mut body = Body::whole_domain(g, 3.0 * g);
+    body.shape = BodyShape::Disc {
+        center: [40.0, 20.0],
+        radius: 8.0,
+    };
+    config.bodies = vec![body];
+    let mut sim = Simulation::new(config).unwrap();
+    let (area0, c0) = sim.body_area_and_centroid(0).unwrap();
+    let steps = (nx as f64 / u).round() as u64;
+    for _ in 0..steps / 400 {
+        sim.run(400);
+        assert!(sim.failure().is_none(), "{:?}", sim.failure());
+    }
+    sim.run(steps % 400);
+    let (area, c) = sim.body_area_and_centroid(0).unwrap();
+    let travelled = u * sim.steps() as f64;
+    let stress = sim.body_max_stress(0).unwrap().unwrap();
+    eprintln!(
+        "after {} steps: area {area:.4} vs {area0:.4} ({:+.3} %), centroid x {:.3} (expected {:.3}), y {:.3} vs {:.3}, max |Hσ| {stress:.2e} = {:.2e} G",
+        sim.steps(),
+        100.0 * (area / area0 - 1.0),
+        c[0],
+        c0[0] + travelled,
+        c[1],
+        c0[1],
+        stress / g
+    );
+    assert!((area / area0 - 1.0).abs() < 5e-3, "area {area} vs {area0}");
+    assert!(
+        (c[0] - (c0[0] + travelled)).abs() < 0.5,
+        "centroid x {} vs {}",
+        c[0],
+        c0[0] + travelled
+    );
+    assert!(
+        (c[1] - c0[1]).abs() < 0.5,
+        "centroid y {} vs {}",
+        c[1],
+        c0[1]
+    );
+    assert!(stress < 1e-3 * g, "max |Hσ| = {stress:e}");
+    assert!(
+        (area0 - std::f64::consts::PI * 64.0).abs() < 0.02 * area0,
+        "initial area {area0}"
+    );
+}
+
+/// In a periodic box the stress force is a divergence: summed over the domain it
+/// vanishes, whatever the deformation, so a disc deformed by a vortex leaves the total
+/// momentum unchanged (there is no driving force) while it carries real stress.
+#[test]
+fn a_deforming_disc_exerts_no_net_force_on_a_periodic_box() {
+    let (n, u0, g) = (64usize, 0.02, 2e-3);
+    let k = 2.0 * std::f64::consts::PI / n as f64;
+    let (mut ux, mut uy) = (Vec::new(), Vec::new());
+    for j in 0..n {
+        for i in 0..n {
+            let (x, y) = (k * (i as f64 + 0.5), k * (j as f64 + 0.5));
+            ux.push(-u0 * x.cos() * y.sin());
+            uy.push(u0 * x.sin() * y.cos());
+        }
+    }
+    let mut config = Config::new(n, n, 0.8);
+    config.initial = Initial::Fields {
+        rho: vec![1.0; n * n],
+        ux,
+        uy,
+    };
+    let mut body = Body::whole_domain(g, 3.0 * g);
+    body.shape = BodyShape::Disc {
+        center: [24.0, 28.0],
+        radius: 10.0,
+    };
+    config.bodies = vec![body];
+    let mut sim = Simulation::new(config).unwrap();
+    let p0 = sim.total_momentum();
+    let mut largest_stress: f64 = 0.0;
+    for _ in 0..10 {
+        sim.run(100);
+        assert!(sim.failure().is_none(), "{:?}", sim.failure());
+        let [fx, fy] = sim.force();
+        let total = [fx.sum(), fy.sum()];
+        let magnitude: f64 = fx
+            .to_vec()
+            .iter()
+            .chain(&fy.to_vec())
+            .map(|v| v.abs())
+            .sum();
+        assert!(magnitude > 0.0, "the disc must carry stress");
+        for (a, t) in total.iter().enumerate() {
+            assert!(
+                t.abs() <= 1e-12 * magnitude,
+                "step {}: Σ F[{a}] = {t:e} of Σ|F| = {magnitude:e}",
+                sim.steps()
+            );
+        }
+        largest_stress = largest_stress.max(sim.body_max_stress(0).unwrap().unwrap());
+    }
+    let p = sim.total_momentum();
+    let scale: f64 = sim.ux().to_vec().iter().map(|v| v.abs()).sum();
+    eprintln!(
+        "momentum change {:e}, {:e} (scale {scale:e}); largest |Hσ| {:.2e} G",
+        p[0] - p0[0],
+        p[1] - p0[1],
+        largest_stress / g
+    );
+    assert!((p[0] - p0[0]).abs() < 1e-12 * scale && (p[1] - p0[1]).abs() < 1e-12 * scale);
+    assert!(
+        largest_stress > 1e-3 * g,
+        "the vortex should deform the disc"
+    );
+}
