@@ -397,6 +397,14 @@ impl Simulation {
         }
     }
 
+    /// The nodes inside body `k` (φ < 0), if it has a shape.
+    pub fn body_solid_nodes(&self, k: usize) -> Option<usize> {
+        match self.solids.get(k)? {
+            Solid::Whole(_) => None,
+            Solid::Windowed(w) => Some(w.solid_nodes()),
+        }
+    }
+
     /// The area (Σ H over the nodes) and H-weighted centroid of body `k`, in lattice
     /// units, the centroid unwrapped across periodic edges; `None` for a body that fills
     /// the domain or does not exist.

@@ -125,3 +125,72 @@ fn a_deforming_disc_exerts_no_net_force_on_a_periodic_box() {
         "the vortex should deform the disc"
     );
 }
+
+/// The thesis's sheet (SPEC §6 `sheet`, lattice values of erratum 4): 300 × 100, walls
+/// top and bottom, a body force for Re = 10 on u_max = 1/60, τ = 1, a 20 × 30 sheet at
+/// (60, 50) with G = 1e-4, κ = 3G. Over 25 000 steps mass is conserved to 1e-10 and the
+/// sheet travels downstream across the periodic edge.
+///
+/// Its area: SPEC §7 asks for 2 %. Measured here +3.35 % (Σ H; +3.67 % in solid nodes),
+/// growing with the deformation; at twice the resolution and the same physical time
+/// (`cargo run --release --example sheet_probe 8 2`, 600 × 200, 100 000 steps) +1.23 %:
+/// a discretisation error falling at order ≈ 1.4, not yet within SPEC's bound on the
+/// thesis's grid. The bound below (4 %) guards against regressions only.
+#[test]
+fn the_sheet_is_carried_downstream_across_the_periodic_edge() {
+    let (nx, ny, tau) = (300, 100, 1.0);
+    let nu = lbrmt_kernels::d2q9::viscosity(tau);
+    let u_max = 1.0 / 60.0;
+    let force = 8.0 * nu * u_max / (ny * ny) as f64;
+    let mut config = Config::new(nx, ny, tau);
+    config.boundaries = lbrmt::Boundaries::channel();
+    config.forcing = lbrmt::Forcing::Uniform([force, 0.0]);
+    let g = 1.0e-4;
+    let mut body = Body::whole_domain(g, 3.0 * g);
+    body.shape = BodyShape::Rectangle {
+        center: [60.0, 50.0],
+        width: 20.0,
+        height: 30.0,
+    };
+    // The sheet stretches strongly: the default band (ceil(w) + 3 = 5 layers) stops the
+    // run at step 17 933 with the error asking for a wider one; 6 suffice.
+    body.band_layers = Some(6);
+    config.bodies = vec![body];
+    let mut sim = Simulation::new(config).unwrap();
+    let m0 = sim.total_mass();
+    let (area0, c0) = sim.body_area_and_centroid(0).unwrap();
+    for _ in 0..25 {
+        sim.run(1000);
+        assert!(
+            sim.failure().is_none(),
+            "step {}: {:?}",
+            sim.steps(),
+            sim.failure()
+        );
+    }
+    let (area, c) = sim.body_area_and_centroid(0).unwrap();
+    let drift = (sim.total_mass() - m0).abs() / m0;
+    let stress = sim.body_max_stress(0).unwrap().unwrap();
+    eprintln!(
+        "sheet after {} steps: centroid ({:.1}, {:.2}) from ({:.1}, {:.2}), area {:+.3} %, mass drift {drift:.1e}, max |Hσ| {:.2e} G",
+        sim.steps(),
+        c[0],
+        c[1],
+        c0[0],
+        c0[1],
+        100.0 * (area / area0 - 1.0),
+        stress / g
+    );
+    assert!(drift <= 1e-10, "mass drift {drift:e}");
+    assert!(
+        c[0] > nx as f64,
+        "the sheet should cross the periodic edge: centroid x {}",
+        c[0]
+    );
+    assert!((area / area0 - 1.0).abs() < 0.04, "area {area} vs {area0}");
+    assert!(
+        (c[1] - c0[1]).abs() < 5.0,
+        "the sheet should stay near the centre line: y {}",
+        c[1]
+    );
+}

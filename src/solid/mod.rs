@@ -46,6 +46,9 @@ pub struct Body {
     /// why it is there: without it the grid-scale mode grows by 1 + 2(κ + 4G/3) per
     /// step and the solid blows up.
     pub filter_velocity: bool,
+    /// Layers of the extrapolation band; `None`: ceil(w) + 3 (SPEC §4 step 4). A body
+    /// stretched strongly needs more (the run stops with an error saying so).
+    pub band_layers: Option<u8>,
 }
 
 impl Body {
@@ -60,6 +63,7 @@ impl Body {
             tau: None,
             initial_displacement: None,
             filter_velocity: true,
+            band_layers: None,
         }
     }
 }
@@ -83,6 +87,15 @@ pub(crate) fn validate(bodies: &[Body], boundaries: &Boundaries, nodes: usize) -
         }
         if let Some(tau) = body.tau {
             check_tau(&name("tau"), tau)?;
+        }
+        if let Some(layers) = body.band_layers
+            && !(2..=32).contains(&layers)
+        {
+            return Err(Error::out_of_range(
+                name("band_layers"),
+                layers,
+                "must be between 2 and 32",
+            ));
         }
         if let Some(d) = &body.initial_displacement {
             for (c, comp) in d.iter().enumerate() {

@@ -99,7 +99,7 @@ impl WindowedBody {
     /// The body at t = 0 (ξ = x), its window around its shape and band.
     pub fn new(index: usize, body: &Body, domain: &Domain, u: [&[f64]; 2]) -> Result<Self> {
         let (lo, hi) = body.shape.bounding_box().expect("a body with a shape");
-        let layers = (BLUR_HALF_WIDTH.ceil() as u8) + 3;
+        let layers = body.band_layers.unwrap_or(BLUR_HALF_WIDTH.ceil() as u8 + 3);
         let pad = isize::from(layers) + MARGIN + 1;
         let mut origin = [0; 2];
         let mut end = [0; 2];
@@ -591,6 +591,11 @@ impl WindowedBody {
             }
         }
         Ok((sx, sy))
+    }
+
+    /// Nodes with φ < 0: the body's area to within its perimeter's staircase.
+    pub fn solid_nodes(&self) -> usize {
+        self.layer.iter().filter(|&&l| l == 0).count()
     }
 
     /// Σ H over the window's nodes (the body's area), and its H-weighted centroid in
