@@ -322,6 +322,13 @@ impl Lattice {
         ([&*ux, &*uy], [fx, fy])
     }
 
+    /// The density (read) and the force density (written), borrowed at once.
+    pub fn density_and_force_mut(&mut self) -> (&[f64], [&mut [f64]; 2]) {
+        let len = self.shape.len();
+        let [rho, _, _, fx, fy] = split_arrays(&mut self.fields, &self.field_offsets, len);
+        (&*rho, [fx, fy])
+    }
+
     /// The material labels.
     pub fn labels(&self) -> &[u8] {
         &self.labels

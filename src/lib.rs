@@ -41,4 +41,4 @@ pub use config::{Config, Forcing, Initial};
 pub use error::{Error, Result};
 pub use lbrmt_kernels::{Specialisation, Variant};
 pub use simulation::{Grid, Simulation};
-pub use solid::{Body, BodyShape};
+pub use solid::{Anchor, Body, BodyShape};

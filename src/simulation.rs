@@ -375,7 +375,9 @@ impl Simulation {
         let domain = self.domain();
         let shape = domain.shape;
         let driving = self.driving;
-        let (_, [fx, fy]) = self.lattice.velocity_and_force_mut();
+        // The force is for the coming step, n = steps + 1 (SPEC §4: θ at t = n).
+        let time = (self.steps + 1) as f64;
+        let (rho, [fx, fy]) = self.lattice.density_and_force_mut();
         if self.solids.iter().any(|s| matches!(s, Solid::Windowed(_))) {
             fill_interior(fx, shape, |_| driving[0]);
             fill_interior(fy, shape, |_| driving[1]);
@@ -383,7 +385,9 @@ impl Simulation {
         for solid in &mut self.solids {
             match solid {
                 Solid::Whole(s) => s.force(fx, fy),
-                Solid::Windowed(w) => w.add_force(&domain, [&mut *fx, &mut *fy], driving)?,
+                Solid::Windowed(w) => {
+                    w.add_force(&domain, [&mut *fx, &mut *fy], driving, rho, time)?
+                }
             }
         }
         Ok(())
@@ -394,6 +398,14 @@ impl Simulation {
         match self.solids.get(k)? {
             Solid::Whole(_) => None,
             Solid::Windowed(w) => Some(w.max_stress()),
+        }
+    }
+
+    /// The unwrapped positions of the nodes inside body `k` (φ < 0), if it has a shape.
+    pub fn body_solid_positions(&self, k: usize) -> Option<Vec<[f64; 2]>> {
+        match self.solids.get(k)? {
+            Solid::Whole(_) => None,
+            Solid::Windowed(w) => Some(w.solid_positions()),
         }
     }
 

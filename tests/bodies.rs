@@ -194,3 +194,63 @@ fn the_sheet_is_carried_downstream_across_the_periodic_edge() {
         c[1]
     );
 }
+
+/// The orientation of a set of points: the angle of the principal axis of their second
+/// moments, in (−π/2, π/2].
+fn principal_angle(nodes: &[[f64; 2]]) -> f64 {
+    let n = nodes.len() as f64;
+    let (mx, my) = nodes
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p[0] / n, b + p[1] / n));
+    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+    for p in nodes {
+        let (dx, dy) = (p[0] - mx, p[1] - my);
+        sxx += dx * dx;
+        syy += dy * dy;
+        sxy += dx * dy;
+    }
+    0.5 * (2.0 * sxy).atan2(sxx - syy)
+}
+
+/// An anchor turns a body: a stiff 30 × 10 rectangle anchored at its centre in fluid at
+/// rest follows θ(t) = A (1 − cos(2π t/T)): its long axis points at θ when θ peaks
+/// (t = T/2) and back at 0 when it returns (t = T).
+#[test]
+fn an_anchored_rectangle_follows_the_prescribed_rotation() {
+    use std::f64::consts::PI;
+    let center = [40.0, 40.0];
+    let mut config = Config::new(80, 80, 0.8);
+    let g = 0.01;
+    let mut body = Body::whole_domain(g, 3.0 * g);
+    body.shape = BodyShape::Rectangle {
+        center,
+        width: 30.0,
+        height: 10.0,
+    };
+    let anchor = lbrmt::Anchor {
+        center,
+        radius: 4.0,
+        amplitude: PI / 8.0,
+        period: 6000.0,
+    };
+    body.anchor = Some(anchor);
+    config.bodies = vec![body];
+    let mut sim = Simulation::new(config).unwrap();
+    assert!(principal_angle(&sim.body_solid_positions(0).unwrap()).abs() < 1e-12);
+    sim.run(3000);
+    assert!(sim.failure().is_none(), "{:?}", sim.failure());
+    let peak = principal_angle(&sim.body_solid_positions(0).unwrap());
+    sim.run(3000);
+    assert!(sim.failure().is_none(), "{:?}", sim.failure());
+    let back = principal_angle(&sim.body_solid_positions(0).unwrap());
+    eprintln!(
+        "anchored rectangle: axis at t = T/2 {peak:.4} (θ = {:.4}), at t = T {back:.4}",
+        anchor.angle(3000.0)
+    );
+    assert!(
+        (peak - anchor.angle(3000.0)).abs() < 0.05,
+        "axis {peak} vs θ {}",
+        anchor.angle(3000.0)
+    );
+    assert!(back.abs() < 0.05, "axis {back} after the return");
+}

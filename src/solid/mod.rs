@@ -29,6 +29,31 @@ use crate::config::check_tau;
 use crate::error::{Error, Result};
 use lbrmt_kernels::stress::Material;
 
+/// An anchor pulling a body's core toward a prescribed rigid rotation (SPEC §4): the
+/// nodes whose reference position lies within `radius` of `center` feel
+/// `F = ρ K H(|ξ − c| − r_p) (c + R(θ(t)) (ξ − c) − x)`, `θ(t) = A (1 − cos(2π t / T))`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Anchor {
+    /// The pivot c, in reference coordinates.
+    pub center: [f64; 2],
+    /// The pivot radius r_p.
+    pub radius: f64,
+    /// A: θ runs from 0 to 2A and back; A > 0 turns counter-clockwise first.
+    pub amplitude: f64,
+    /// T, in steps.
+    pub period: f64,
+}
+
+/// The anchor's stiffness K, per step² in lattice units (SPEC §4).
+pub const ANCHOR_STIFFNESS: f64 = 0.01;
+
+impl Anchor {
+    /// θ at step `t`.
+    pub fn angle(&self, t: f64) -> f64 {
+        self.amplitude * (1.0 - (2.0 * std::f64::consts::PI * t / self.period).cos())
+    }
+}
+
 /// A body: its reference shape, material and initial displacement.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Body {
@@ -49,6 +74,8 @@ pub struct Body {
     /// Layers of the extrapolation band; `None`: ceil(w) + 3 (SPEC §4 step 4). A body
     /// stretched strongly needs more (the run stops with an error saying so).
     pub band_layers: Option<u8>,
+    /// An anchor (rotors); `None` for a free body.
+    pub anchor: Option<Anchor>,
 }
 
 impl Body {
@@ -64,6 +91,7 @@ impl Body {
             initial_displacement: None,
             filter_velocity: true,
             band_layers: None,
+            anchor: None,
         }
     }
 }
@@ -87,6 +115,31 @@ pub(crate) fn validate(bodies: &[Body], boundaries: &Boundaries, nodes: usize) -
         }
         if let Some(tau) = body.tau {
             check_tau(&name("tau"), tau)?;
+        }
+        if let Some(a) = body.anchor {
+            for (field, v, positive) in [
+                ("anchor.center[0]", a.center[0], false),
+                ("anchor.center[1]", a.center[1], false),
+                ("anchor.radius", a.radius, true),
+                ("anchor.amplitude", a.amplitude, false),
+                ("anchor.period", a.period, true),
+            ] {
+                if !v.is_finite() || (positive && v <= 0.0) {
+                    let allowed = if positive {
+                        "must be a finite number > 0"
+                    } else {
+                        "must be finite"
+                    };
+                    return Err(Error::out_of_range(name(field), v, allowed));
+                }
+            }
+            if body.shape == BodyShape::WholeDomain {
+                return Err(Error::out_of_range(
+                    name("anchor"),
+                    "given",
+                    "a body that fills the domain cannot be anchored",
+                ));
+            }
         }
         if let Some(layers) = body.band_layers
             && !(2..=32).contains(&layers)

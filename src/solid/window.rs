@@ -81,6 +81,7 @@ pub(crate) struct WindowedBody {
     layers: u8,
     blur: f64,
     filter: bool,
+    anchor: Option<super::Anchor>,
     /// Unwrapped index of the window's first node, and the window's size.
     origin: [isize; 2],
     size: [usize; 2],
@@ -137,6 +138,7 @@ impl WindowedBody {
             layers,
             blur: BLUR_HALF_WIDTH,
             filter: body.filter_velocity,
+            anchor: body.anchor,
             origin,
             size,
             d: [vec![0.0; nodes], vec![0.0; nodes]],
@@ -221,7 +223,16 @@ impl WindowedBody {
                         .signed_distance([x[0] - self.d[0][k], x[1] - self.d[1][k]])
                         .expect("a shape");
                     if l == self.layers && smoothed_heaviside(self.phi[k], self.blur) > 0.0 {
-                        return Err(solid_error(self.index, "the outer band layer lies inside the interface: the body is stretched too strongly for the band".into()));
+                        return Err(solid_error(
+                            self.index,
+                            format!(
+                                "band node ({:.0}, {:.0}) of the outer layer {l} has φ = {:.3}, inside the interface: \
+                                 the body is stretched too strongly for the band (widen it: band_layers)",
+                                x[0] - 0.5,
+                                x[1] - 0.5,
+                                self.phi[k]
+                            ),
+                        ));
                     }
                 }
             }
@@ -488,7 +499,16 @@ impl WindowedBody {
     /// Steps 5–6: the H-weighted stress at every face whose stencil nodes all have d,
     /// its divergence added to `f`, and the driving force `driving` removed where the
     /// body is (weighted by the node's H).
-    pub fn add_force(&self, domain: &Domain, f: [&mut [f64]; 2], driving: [f64; 2]) -> Result<()> {
+    /// `rho` is the density of the last step, `time` the step the force is for (the
+    /// anchor's θ is evaluated there).
+    pub fn add_force(
+        &self,
+        domain: &Domain,
+        f: [&mut [f64]; 2],
+        driving: [f64; 2],
+        rho: &[f64],
+        time: f64,
+    ) -> Result<()> {
         let [w, h] = self.size;
         let (sx, sy) = self.face_stress()?;
         let [fx, fy] = f;
@@ -509,6 +529,22 @@ impl WindowedBody {
                 let g = domain.shape.idx(gi, gj);
                 fx[g] += force_x - driving[0] * weight;
                 fy[g] += force_y - driving[1] * weight;
+                if let (Some(anchor), true) = (self.anchor, self.layer[k] != NO_LAYER) {
+                    let x = self.position(k);
+                    let xi = [x[0] - self.d[0][k], x[1] - self.d[1][k]];
+                    let rel = [xi[0] - anchor.center[0], xi[1] - anchor.center[1]];
+                    let pull = smoothed_heaviside(rel[0].hypot(rel[1]) - anchor.radius, self.blur);
+                    if pull > 0.0 {
+                        let (s, c) = anchor.angle(time).sin_cos();
+                        let target = [
+                            anchor.center[0] + c * rel[0] - s * rel[1],
+                            anchor.center[1] + s * rel[0] + c * rel[1],
+                        ];
+                        let k_rho = super::ANCHOR_STIFFNESS * rho[g] * pull;
+                        fx[g] += k_rho * (target[0] - x[0]);
+                        fy[g] += k_rho * (target[1] - x[1]);
+                    }
+                }
             }
         }
         Ok(())
@@ -574,7 +610,7 @@ impl WindowedBody {
                         return Err(solid_error(
                             self.index,
                             format!(
-                                "the face at node ({i}, {j}) carries stress but its stencil leaves the band (the body may touch a wall, which is not supported yet)"
+                                "the face at node ({i}, {j}) carries stress but its stencil leaves the band: widen it (band_layers), or the body touches a wall, which is not supported yet"
                             ),
                         ));
                     };
@@ -591,6 +627,14 @@ impl WindowedBody {
             }
         }
         Ok((sx, sy))
+    }
+
+    /// The unwrapped positions of the nodes inside the body (φ < 0).
+    pub fn solid_positions(&self) -> Vec<[f64; 2]> {
+        (0..self.layer.len())
+            .filter(|&k| self.layer[k] == 0)
+            .map(|k| self.position(k))
+            .collect()
     }
 
     /// Nodes with φ < 0: the body's area to within its perimeter's staircase.
