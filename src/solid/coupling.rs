@@ -12,7 +12,7 @@ use lbrmt_kernels::stress::{Material, stress_faces, x_face_gradient, y_face_grad
 /// The 5-point filter of the advection velocity, (−1, 4, 10, 4, −1)/16: it removes the
 /// grid-scale (k = π) mode that LB streaming flips every step and changes smooth fields
 /// only at O(Δx⁴). Without it the elastic force feeds that mode and the solid blows up.
-const FILTER: [f64; 5] = [
+pub(crate) const FILTER: [f64; 5] = [
     -1.0 / 16.0,
     4.0 / 16.0,
     10.0 / 16.0,

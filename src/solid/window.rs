@@ -10,6 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::band::{self, NO_LAYER};
+use super::coupling::FILTER;
 use super::{Body, BodyShape};
 use crate::boundary::{Boundaries, Side};
 use crate::error::{Error, Result};
@@ -23,14 +24,6 @@ use lbrmt_kernels::stress::{
 const MARGIN: isize = 4;
 /// The window moves when the band comes within this many nodes of its edge.
 const SHIFT_WITHIN: isize = 2;
-/// The advection velocity's filter (see `coupling`).
-const FILTER: [f64; 5] = [
-    -1.0 / 16.0,
-    4.0 / 16.0,
-    10.0 / 16.0,
-    4.0 / 16.0,
-    -1.0 / 16.0,
-];
 /// The ring of nodes around the window over which the advection velocity is formed.
 const RING: isize = 2;
 
