@@ -17,6 +17,17 @@ const LAST_RADIUS: isize = 6;
 const MIN_DONORS: usize = 3;
 const MIN_RCOND: f64 = 1e-8;
 
+/// The donor weights 2^−(|Δi| + |Δj|), exact powers of two, up to the largest window.
+const WEIGHTS: [f64; 2 * LAST_RADIUS as usize + 1] = {
+    let mut w = [1.0; 2 * LAST_RADIUS as usize + 1];
+    let mut k = 1;
+    while k < w.len() {
+        w[k] = w[k - 1] / 2.0;
+        k += 1;
+    }
+    w
+};
+
 /// A band node that no window up to the largest radius could fit.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Unfittable {
@@ -103,7 +114,7 @@ fn fit(
                     continue;
                 }
                 donors += 1;
-                let w = (-((di.abs() + dj.abs()) as f64)).exp2();
+                let w = WEIGHTS[(di.abs() + dj.abs()) as usize];
                 let basis = [di as f64, dj as f64, 1.0];
                 for a in 0..3 {
                     for b in 0..3 {
