@@ -22,6 +22,7 @@ fn main() {
     let mut sim = Simulation::new(config).unwrap();
     let (a0, _) = sim.body_area_and_centroid(0).unwrap();
     let n0 = sim.body_solid_nodes(0).unwrap() as f64;
+    let r0 = sim.body_reference_area(0).unwrap();
     for _ in 0..10 {
         sim.run(2500 * (r * r) as u64);
         if let Some(e) = sim.failure() {
@@ -30,6 +31,8 @@ fn main() {
         }
         let (a, c) = sim.body_area_and_centroid(0).unwrap();
         let n = sim.body_solid_nodes(0).unwrap() as f64;
+        let r = sim.body_reference_area(0).unwrap();
+        print!("ΣH det∇ξ {:+.3} %  ", 100.0 * (r / r0 - 1.0));
         println!(
             "step {:>6}: ΣH {:+.3} %, nodes {:+.3} %, centroid ({:.1}, {:.2}), max|Hσ| {:.2} G",
             sim.steps(),

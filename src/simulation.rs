@@ -409,6 +409,15 @@ impl Simulation {
         }
     }
 
+    /// Σ H det(∇ξ) for body `k`: the reference area it came from, if its level set and
+    /// map agree; `None` for a body that fills the domain.
+    pub fn body_reference_area(&self, k: usize) -> Option<f64> {
+        match self.solids.get(k)? {
+            Solid::Whole(_) => None,
+            Solid::Windowed(w) => Some(w.reference_area()),
+        }
+    }
+
     /// The nodes inside body `k` (φ < 0), if it has a shape.
     pub fn body_solid_nodes(&self, k: usize) -> Option<usize> {
         match self.solids.get(k)? {

@@ -133,9 +133,11 @@ fn a_deforming_disc_exerts_no_net_force_on_a_periodic_box() {
 ///
 /// Its area: SPEC §7 asks for 2 %. Measured here +3.35 % (Σ H; +3.67 % in solid nodes),
 /// growing with the deformation; at twice the resolution and the same physical time
-/// (`cargo run --release --example sheet_probe 8 2`, 600 × 200, 100 000 steps) +1.23 %:
-/// a discretisation error falling at order ≈ 1.4, not yet within SPEC's bound on the
-/// thesis's grid. The bound below (4 %) guards against regressions only.
+/// (`cargo run --release --example sheet_probe 8 2`, 600 × 200, 100 000 steps) +1.23 %.
+/// It is the compressible solid (κ = 3G) dilating, not the interface drifting from the
+/// map: Σ H det(∇ξ), the area the body came from, stays within 0.05 % of the start
+/// (asserted to 0.5 % below). The dilation is not converged on the thesis's grid (max
+/// stress 1.85 G here, 1.47 G at 2×). The 4 % bound on Σ H guards against regressions.
 #[test]
 fn the_sheet_is_carried_downstream_across_the_periodic_edge() {
     let (nx, ny, tau) = (300, 100, 1.0);
@@ -159,6 +161,7 @@ fn the_sheet_is_carried_downstream_across_the_periodic_edge() {
     let mut sim = Simulation::new(config).unwrap();
     let m0 = sim.total_mass();
     let (area0, c0) = sim.body_area_and_centroid(0).unwrap();
+    let reference0 = sim.body_reference_area(0).unwrap();
     for _ in 0..25 {
         sim.run(1000);
         assert!(
@@ -188,6 +191,11 @@ fn the_sheet_is_carried_downstream_across_the_periodic_edge() {
         c[0]
     );
     assert!((area / area0 - 1.0).abs() < 0.04, "area {area} vs {area0}");
+    let reference = sim.body_reference_area(0).unwrap();
+    assert!(
+        (reference / reference0 - 1.0).abs() < 5e-3,
+        "Σ H det ∇ξ {reference} vs {reference0}: the level set and the map disagree"
+    );
     assert!(
         (c[1] - c0[1]).abs() < 5.0,
         "the sheet should stay near the centre line: y {}",

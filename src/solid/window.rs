@@ -630,6 +630,36 @@ impl WindowedBody {
             .collect()
     }
 
+    /// Σ H det(∇ξ) over the nodes whose centred stencil has d: the body's reference
+    /// area, if the level set and the map agree (∫ det ∇ξ dA over the body is the area
+    /// it came from, whatever the deformation).
+    pub fn reference_area(&self) -> f64 {
+        let [w, h] = self.size;
+        let has = |a: usize, b: usize| self.layer[b * w + a] != NO_LAYER;
+        let mut total = 0.0;
+        for b in 1..h.saturating_sub(1) {
+            for a in 1..w.saturating_sub(1) {
+                let k = b * w + a;
+                let weight = smoothed_heaviside(self.phi[k], self.blur);
+                if weight == 0.0
+                    || !(has(a - 1, b) && has(a + 1, b) && has(a, b - 1) && has(a, b + 1))
+                {
+                    continue;
+                }
+                let grad = |c: usize| {
+                    [
+                        0.5 * (self.d[c][k + 1] - self.d[c][k - 1]),
+                        0.5 * (self.d[c][k + w] - self.d[c][k - w]),
+                    ]
+                };
+                let (gx, gy) = (grad(0), grad(1));
+                let det = (1.0 - gx[0]) * (1.0 - gy[1]) - gx[1] * gy[0];
+                total += weight * det;
+            }
+        }
+        total
+    }
+
     /// Nodes with φ < 0: the body's area to within its perimeter's staircase.
     pub fn solid_nodes(&self) -> usize {
         self.layer.iter().filter(|&&l| l == 0).count()
