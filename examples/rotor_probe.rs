@@ -1,8 +1,10 @@
 //! The `rotor` of SPEC §6 (a seven-pointed star anchored at the centre of the 300 × 100
 //! channel, turned by θ = π/2 (1 − cos(2π t/8000))), run until it stops or 8 000 steps
 //! pass, printing every 500 steps. `cargo run --release --example rotor_probe [LAYERS]`.
-//! It stops near step 4 100, at the reversal (θ = π), where the bent tips stretch the
-//! map so much that φ = φ₀(ξ) no longer rises across the band, whatever its width.
+//! With φ kept as φ₀(ξ) in the band it stopped at step 4 095, at the reversal (θ = π),
+//! where the bent tips stretch the map so much that φ no longer rises across the band;
+//! with the band's φ a distance (src/solid/reinit.rs) it passes, and stops near step
+//! 7 250, when the curled tips, one or two nodes thick, break up.
 use lbrmt::{Anchor, Body, BodyShape, Boundaries, Config, Simulation};
 
 fn main() {

@@ -40,5 +40,5 @@ pub use boundary::{Boundaries, Side};
 pub use config::{Config, Forcing, Initial};
 pub use error::{Error, Result};
 pub use lbrmt_kernels::{Specialisation, Variant};
-pub use simulation::{Grid, Simulation};
+pub use simulation::{BodyFields, Grid, Simulation};
 pub use solid::{Anchor, Body, BodyShape};

@@ -13,6 +13,16 @@ use crate::tiles::{Tiling, Workers, default_tile_height};
 use lbrmt_kernels::fused::{Stores, Width};
 use lbrmt_kernels::{Specialisation, Variant};
 
+/// A body's displacement and level set on the grid, row-major (`j * nx + i`), NaN where
+/// the body has no d (beyond its band).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyFields {
+    /// d = x − ξ, x and y components.
+    pub displacement: [Vec<f64>; 2],
+    /// φ = φ₀(ξ): negative inside the body; in the band, the distance to the interface.
+    pub level_set: Vec<f64>,
+}
+
 /// A read-only view of one per-node field over the interior nodes.
 #[derive(Clone, Copy, Debug)]
 pub struct Grid<'a> {
@@ -399,6 +409,24 @@ impl Simulation {
             Solid::Whole(_) => None,
             Solid::Windowed(w) => Some(w.max_stress()),
         }
+    }
+
+    /// The displacement d = x − ξ and level set φ of body `k` on the grid (row-major,
+    /// `j * nx + i`), NaN where the body has no d (beyond its band); `None` for a body
+    /// that fills the domain (see [`Simulation::displacement`]) or does not exist.
+    pub fn body_fields(&self, k: usize) -> Option<BodyFields> {
+        let Solid::Windowed(w) = self.solids.get(k)? else {
+            return None;
+        };
+        let shape = self.lattice.shape();
+        let n = shape.nx * shape.ny;
+        let mut fields = BodyFields {
+            displacement: [vec![f64::NAN; n], vec![f64::NAN; n]],
+            level_set: vec![f64::NAN; n],
+        };
+        let [dx, dy] = &mut fields.displacement;
+        w.write_fields(&self.domain(), [dx, dy], &mut fields.level_set);
+        Some(fields)
     }
 
     /// The unwrapped positions of the nodes inside body `k` (φ < 0), if it has a shape.

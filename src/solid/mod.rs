@@ -7,6 +7,7 @@
 
 pub mod band;
 mod coupling;
+mod reinit;
 mod shape;
 pub mod stability;
 mod window;

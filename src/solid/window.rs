@@ -26,6 +26,10 @@ const MARGIN: isize = 4;
 const SHIFT_WITHIN: isize = 2;
 /// The ring of nodes around the window over which the advection velocity is formed.
 const RING: isize = 2;
+/// Along a periodic axis that a body spans, its window holds the whole period plus
+/// this many image nodes on each side, so that every stencil (the widest is the band's
+/// least-squares window) sees periodic neighbours without wrapping indices.
+const SPAN_IMAGES: isize = 8;
 
 /// The domain a window lives in.
 #[derive(Clone, Copy, Debug)]
@@ -75,6 +79,9 @@ pub(crate) struct WindowedBody {
     blur: f64,
     filter: bool,
     anchor: Option<super::Anchor>,
+    /// The periodic axes the body spans (a slab across a channel): the window covers
+    /// the period and its images, never moves along them, and φ₀ ignores them.
+    span: [bool; 2],
     /// Unwrapped index of the window's first node, and the window's size.
     origin: [isize; 2],
     size: [usize; 2],
@@ -97,11 +104,24 @@ impl WindowedBody {
         let pad = isize::from(layers) + MARGIN + 1;
         let mut origin = [0; 2];
         let mut end = [0; 2];
+        let mut span = [false; 2];
         for axis in 0..2 {
             origin[axis] = lo[axis].floor() as isize - pad;
             end[axis] = hi[axis].ceil() as isize + pad;
             let n = domain.extent(axis);
-            if domain.periodic(axis) {
+            if domain.periodic(axis) && hi[axis] - lo[axis] >= n as f64 {
+                if !matches!(body.shape, BodyShape::Rectangle { .. }) {
+                    return Err(solid_error(
+                        index,
+                        format!(
+                            "the body is as wide as the periodic domain ({n} nodes) along axis {axis}; only a rectangle may span a periodic axis"
+                        ),
+                    ));
+                }
+                span[axis] = true;
+                origin[axis] = -SPAN_IMAGES;
+                end[axis] = n + SPAN_IMAGES;
+            } else if domain.periodic(axis) {
                 if end[axis] - origin[axis] > n {
                     return Err(solid_error(
                         index,
@@ -132,6 +152,7 @@ impl WindowedBody {
             blur: BLUR_HALF_WIDTH,
             filter: body.filter_velocity,
             anchor: body.anchor,
+            span,
             origin,
             size,
             d: [vec![0.0; nodes], vec![0.0; nodes]],
@@ -140,8 +161,7 @@ impl WindowedBody {
             previous_u: [Vec::new(), Vec::new()],
         };
         for k in 0..nodes {
-            let x = w.position(k);
-            w.phi[k] = w.shape.signed_distance(x).expect("a body with a shape");
+            w.phi[k] = w.level(k);
             w.layer[k] = if w.phi[k] < 0.0 { 0 } else { NO_LAYER };
         }
         w.extrapolate()?;
@@ -149,6 +169,64 @@ impl WindowedBody {
         w.previous_u = [vec![f64::NAN; ring], vec![f64::NAN; ring]];
         w.remember_velocity(domain, u);
         Ok(w)
+    }
+
+    /// φ₀(ξ) at node `k`, ξ = x − d; along a spanned axis the shape has no ends, so ξ
+    /// is taken at the shape's centre there.
+    fn level(&self, k: usize) -> f64 {
+        let x = self.position(k);
+        let mut xi = [x[0] - self.d[0][k], x[1] - self.d[1][k]];
+        if self.span.contains(&true) {
+            let (lo, hi) = self.shape.bounding_box().expect("a body with a shape");
+            for axis in 0..2 {
+                if self.span[axis] {
+                    xi[axis] = 0.5 * (lo[axis] + hi[axis]);
+                }
+            }
+        }
+        self.shape.signed_distance(xi).expect("a body with a shape")
+    }
+
+    /// Whether node `k` is the body's own, not the image of one across a spanned axis.
+    fn owned(&self, k: usize) -> bool {
+        let ab = [k % self.size[0], k / self.size[0]];
+        (0..2).all(|axis| {
+            !self.span[axis]
+                || (SPAN_IMAGES as usize..self.size[axis] - SPAN_IMAGES as usize)
+                    .contains(&ab[axis])
+        })
+    }
+
+    /// Copies the period's nodes onto their images along the spanned axes.
+    fn refresh_images(&mut self) {
+        let [w, h] = self.size;
+        let images = SPAN_IMAGES as usize;
+        for axis in 0..2 {
+            if !self.span[axis] {
+                continue;
+            }
+            let period = self.size[axis] - 2 * images;
+            for k in 0..w * h {
+                let ab = [k % w, k / w];
+                let v = ab[axis];
+                let source = if v < images {
+                    v + period
+                } else if v >= images + period {
+                    v - period
+                } else {
+                    continue;
+                };
+                let src = if axis == 0 {
+                    ab[1] * w + source
+                } else {
+                    source * w + ab[0]
+                };
+                self.d[0][k] = self.d[0][src];
+                self.d[1][k] = self.d[1][src];
+                self.phi[k] = self.phi[src];
+                self.layer[k] = self.layer[src];
+            }
+        }
     }
 
     fn position(&self, k: usize) -> [f64; 2] {
@@ -209,12 +287,21 @@ impl WindowedBody {
                     self.d[1][k] = 0.0;
                 }
                 0 => {}
+                _ => self.phi[k] = self.level(k),
+            }
+        }
+        super::reinit::band_distance(
+            &mut self.phi,
+            &self.layer,
+            (self.size[0], self.size[1]),
+            self.layers,
+        );
+        self.refresh_images();
+        for k in 0..self.phi.len() {
+            match self.layer[k] {
+                NO_LAYER | 0 => {}
                 l => {
                     let x = self.position(k);
-                    self.phi[k] = self
-                        .shape
-                        .signed_distance([x[0] - self.d[0][k], x[1] - self.d[1][k]])
-                        .expect("a shape");
                     if l == self.layers && smoothed_heaviside(self.phi[k], self.blur) > 0.0 {
                         return Err(solid_error(
                             self.index,
@@ -291,12 +378,9 @@ impl WindowedBody {
             for c in 0..2 {
                 self.d[c][k] += 0.5 * (r1[c][k] + r2[c][k]);
             }
-            let x = self.position(k);
-            self.phi[k] = self
-                .shape
-                .signed_distance([x[0] - self.d[0][k], x[1] - self.d[1][k]])
-                .expect("a shape");
+            self.phi[k] = self.level(k);
         }
+        self.refresh_images();
         self.extrapolate()?;
         self.follow(domain);
         Ok(())
@@ -411,6 +495,9 @@ impl WindowedBody {
         let (mut origin, mut size) = (self.origin, self.size);
         let mut moved = false;
         for axis in 0..2 {
+            if self.span[axis] {
+                continue;
+            }
             let extent = self.size[axis] as isize;
             let n = domain.extent(axis);
             let wall_low = !domain.periodic(axis) && self.origin[axis] == 0;
@@ -512,6 +599,9 @@ impl WindowedBody {
                 let Some((gi, gj)) = domain.node(i, j) else {
                     continue;
                 };
+                if !self.owned(k) {
+                    continue;
+                }
                 let right = (a + 1 < w).then(|| k + 1);
                 let up = (b + 1 < h).then(|| k + w);
                 let next =
@@ -572,6 +662,15 @@ impl WindowedBody {
         for b in 0..h as isize {
             for a in 0..w as isize {
                 let k = b as usize * w + a as usize;
+                let images = SPAN_IMAGES;
+                let beyond = |v: isize, axis: usize| {
+                    self.span[axis] && (v < images || v > self.size[axis] as isize - images)
+                };
+                // The force of the body's own nodes needs faces up to one past the
+                // period; images farther out would only repeat them.
+                if beyond(a, 0) || beyond(b, 1) {
+                    continue;
+                }
                 for (x_face, out) in [(true, &mut sx), (false, &mut sy)] {
                     let (pa, pb) = if x_face { (a - 1, b) } else { (a, b - 1) };
                     if !has(a, b) || !has(pa, pb) {
@@ -622,10 +721,24 @@ impl WindowedBody {
         Ok((sx, sy))
     }
 
+    /// d and φ of the nodes that have d, written at their grid nodes (`j * nx + i`).
+    pub fn write_fields(&self, domain: &Domain, d: [&mut [f64]; 2], phi: &mut [f64]) {
+        let [dx, dy] = d;
+        for k in (0..self.layer.len()).filter(|&k| self.layer[k] != NO_LAYER && self.owned(k)) {
+            let (a, b) = ((k % self.size[0]) as isize, (k / self.size[0]) as isize);
+            if let Some((i, j)) = domain.node(self.origin[0] + a, self.origin[1] + b) {
+                let g = j as usize * domain.shape.nx + i as usize;
+                dx[g] = self.d[0][k];
+                dy[g] = self.d[1][k];
+                phi[g] = self.phi[k];
+            }
+        }
+    }
+
     /// The unwrapped positions of the nodes inside the body (φ < 0).
     pub fn solid_positions(&self) -> Vec<[f64; 2]> {
         (0..self.layer.len())
-            .filter(|&k| self.layer[k] == 0)
+            .filter(|&k| self.layer[k] == 0 && self.owned(k))
             .map(|k| self.position(k))
             .collect()
     }
@@ -642,6 +755,7 @@ impl WindowedBody {
                 let k = b * w + a;
                 let weight = smoothed_heaviside(self.phi[k], self.blur);
                 if weight == 0.0
+                    || !self.owned(k)
                     || !(has(a - 1, b) && has(a + 1, b) && has(a, b - 1) && has(a, b + 1))
                 {
                     continue;
@@ -662,14 +776,16 @@ impl WindowedBody {
 
     /// Nodes with φ < 0: the body's area to within its perimeter's staircase.
     pub fn solid_nodes(&self) -> usize {
-        self.layer.iter().filter(|&&l| l == 0).count()
+        (0..self.layer.len())
+            .filter(|&k| self.layer[k] == 0 && self.owned(k))
+            .count()
     }
 
     /// Σ H over the window's nodes (the body's area), and its H-weighted centroid in
     /// unwrapped coordinates.
     pub fn area_and_centroid(&self) -> (f64, [f64; 2]) {
         let (mut area, mut cx, mut cy) = (0.0, 0.0, 0.0);
-        for k in 0..self.phi.len() {
+        for k in (0..self.phi.len()).filter(|&k| self.owned(k)) {
             let hk = smoothed_heaviside(self.phi[k], self.blur);
             let x = self.position(k);
             area += hk;
