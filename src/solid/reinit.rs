@@ -74,3 +74,58 @@ pub fn band_distance(phi: &mut [f64], layer: &[u8], (nx, ny): (usize, usize), la
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solid::band;
+
+    /// Layers from `phi` (as the band assigns them), then the band's distance.
+    fn distances(phi: &[f64], n: usize, layers: u8) -> (Vec<u8>, Vec<f64>) {
+        let mut d = [vec![0.0; n * n], vec![0.0; n * n]];
+        let mut layer = vec![0; n * n];
+        let [a, b] = &mut d;
+        band::extrapolate(phi, [a, b], &mut layer, (n, n), layers).expect("fittable");
+        let mut out = phi.to_vec();
+        band_distance(&mut out, &layer, (n, n), layers);
+        (layer, out)
+    }
+
+    #[test]
+    fn a_stretched_plane_gets_its_distance_back() {
+        // φ = (y − y₀)/4: a map stretched four times along the normal.
+        let (n, y0) = (24, 10.3);
+        let phi: Vec<f64> = (0..n * n)
+            .map(|k| ((k / n) as f64 + 0.5 - y0) / 4.0)
+            .collect();
+        let (layer, out) = distances(&phi, n, 6);
+        for k in (0..n * n).filter(|&k| (1..=6).contains(&layer[k])) {
+            let exact = (k / n) as f64 + 0.5 - y0;
+            assert!(
+                (out[k] - exact).abs() < 1e-12,
+                "node {k}: {} vs {exact}",
+                out[k]
+            );
+        }
+    }
+
+    #[test]
+    fn a_disc_keeps_its_distance_to_first_order_accuracy() {
+        let (n, r) = (40, 8.3);
+        let c = n as f64 / 2.0;
+        let exact = |k: usize| ((k % n) as f64 + 0.5 - c).hypot((k / n) as f64 + 0.5 - c) - r;
+        let phi: Vec<f64> = (0..n * n).map(exact).collect();
+        let (layer, out) = distances(&phi, n, 5);
+        let worst = (0..n * n)
+            .filter(|&k| (1..=5).contains(&layer[k]))
+            .map(|k| (out[k] - exact(k)).abs())
+            .fold(0.0, f64::max);
+        // The eikonal update is first order; on a disc of radius 8 it stays within
+        // a quarter of a node of the distance (measured 0.21).
+        assert!(worst < 0.25, "worst {worst}");
+        // Inside, φ is untouched.
+        for k in (0..n * n).filter(|&k| layer[k] == 0) {
+            assert_eq!(out[k], phi[k]);
+        }
+    }
+}
