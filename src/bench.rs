@@ -204,3 +204,110 @@ pub fn parse_sizes(s: &str) -> Result<Vec<(usize, usize)>> {
         })
         .collect()
 }
+
+/// The coupled cases `lbrmt bench --fsi` times (SPEC §6 values, in lattice units).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FsiCase {
+    /// `sheet`: 300 × 100, walls top and bottom, periodic in x, a 20 × 30 sheet at
+    /// (60, 50) in a body-force channel flow with u_max = 1/60, τ = 1, G = 1e-4, κ = 3G.
+    Sheet,
+    /// `cavity-disc`: 200 × 200 lid-driven cavity (u_lid = 1/12, τ = 1, Re = 100) with a
+    /// disc of radius 40 at (120, 100), G = 0.1 u_lid² ≈ 6.94e-4, κ = 0.
+    CavityDisc,
+}
+
+impl FsiCase {
+    /// Both cases.
+    pub const ALL: [FsiCase; 2] = [FsiCase::Sheet, FsiCase::CavityDisc];
+
+    /// The case's preset name.
+    pub fn name(self) -> &'static str {
+        match self {
+            FsiCase::Sheet => "sheet",
+            FsiCase::CavityDisc => "cavity-disc",
+        }
+    }
+
+    /// The case with its body, or the same grid and flow without it.
+    pub fn config(self, with_body: bool, threads: usize, pin: bool) -> Config {
+        use crate::boundary::Side;
+        use crate::solid::{Body, BodyShape};
+        let tau = 1.0;
+        let (mut config, body) = match self {
+            FsiCase::Sheet => {
+                let (nx, ny) = (300, 100);
+                let mut config = Config::new(nx, ny, tau);
+                config.boundaries = Boundaries::channel();
+                let u_max = 1.0 / 60.0;
+                let force = 8.0 * lbrmt_kernels::d2q9::viscosity(tau) * u_max / (ny * ny) as f64;
+                config.forcing = Forcing::Uniform([force, 0.0]);
+                let mut body = Body::whole_domain(1e-4, 3e-4);
+                body.shape = BodyShape::Rectangle {
+                    center: [60.0, 50.0],
+                    width: 20.0,
+                    height: 30.0,
+                };
+                // The SPEC's default of 5 layers is too thin for this sheet (the run
+                // stops at step 17 933 asking for more; tests/bodies.rs).
+                body.band_layers = Some(6);
+                (config, body)
+            }
+            FsiCase::CavityDisc => {
+                let n = 200;
+                let lid = 1.0 / 12.0;
+                let mut config = Config::new(n, n, tau);
+                config.boundaries = Boundaries {
+                    left: Side::Wall,
+                    right: Side::Wall,
+                    bottom: Side::Wall,
+                    top: Side::MovingWall { speed: lid },
+                };
+                let mut body = Body::whole_domain(0.1 * lid * lid, 0.0);
+                body.shape = BodyShape::Disc {
+                    center: [120.0, 100.0],
+                    radius: 40.0,
+                };
+                (config, body)
+            }
+        };
+        if with_body {
+            config.bodies = vec![body];
+        }
+        config.threads = Some(threads);
+        config.pin_threads = pin;
+        config
+    }
+}
+
+/// Times a coupled case (kernel name `fsi/<case>`) or, with `with_body` false, the same
+/// grid and flow without its body (`fluid/<case>`, the kernel the fluid alone would
+/// pick), after `warm_up` steps so that the body has started to deform.
+pub fn measure_fsi(
+    case: FsiCase,
+    with_body: bool,
+    threads: usize,
+    roofline_gbps: f64,
+    timing: Timing,
+) -> Result<Measurement> {
+    let config = case.config(with_body, threads, timing.pin);
+    let (nx, ny) = (config.nx, config.ny);
+    let mut sim = Simulation::new(config)?;
+    sim.try_run(200)?;
+    let mlups = time_steps(&mut sim, timing);
+    // A body that failed during the timing would have made it meaningless.
+    sim.try_run(0)?;
+    let roofline_mlups = roofline_gbps * 1e9 / BYTES_PER_UPDATE / 1e6;
+    Ok(Measurement {
+        kernel: format!(
+            "{}/{}",
+            if with_body { "fsi" } else { "fluid" },
+            case.name()
+        ),
+        nx,
+        ny,
+        threads,
+        mlups,
+        gbps: mlups * BYTES_PER_UPDATE / 1e3,
+        roofline_pct: 100.0 * mlups / roofline_mlups,
+    })
+}

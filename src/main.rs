@@ -45,6 +45,10 @@ enum Command {
         /// Do not pin worker threads to cores.
         #[arg(long)]
         no_pin: bool,
+        /// Also time the full coupled step on `sheet` and `cavity-disc` (rows `fsi/<case>`),
+        /// each beside the same grid and flow without its body (`fluid/<case>`).
+        #[arg(long)]
+        fsi: bool,
     },
     /// Convergence studies against exact solutions (SPEC §6).
     Convergence {
@@ -91,7 +95,20 @@ fn main() -> ExitCode {
             min_time,
             repeats,
             no_pin,
-        } => run_bench(&kernels, &sizes, &threads, json, min_time, repeats, !no_pin),
+            fsi,
+        } => run_bench(
+            &kernels,
+            &sizes,
+            &threads,
+            json,
+            Timing {
+                min_time: Duration::from_secs_f64(min_time.clamp(1e-3, 600.0)),
+                repeats: repeats.max(1),
+                pin: !no_pin,
+            },
+            min_time,
+            fsi,
+        ),
         Command::Convergence {
             study: Study::ShearWave { grids, drift, out },
         } => run_shear_wave(&grids, drift, &out),
@@ -115,9 +132,9 @@ fn run_bench(
     sizes: &str,
     threads: &[usize],
     json: Option<PathBuf>,
+    timing: Timing,
     min_time: f64,
-    repeats: usize,
-    pin: bool,
+    fsi: bool,
 ) -> Result<(), String> {
     let variants: Vec<Variant> = if kernels.is_empty() {
         Variant::all().to_vec()
@@ -142,11 +159,6 @@ fn run_bench(
             lbrmt::config::MAX_THREADS
         ));
     }
-    let timing = Timing {
-        min_time: Duration::from_secs_f64(min_time),
-        repeats: repeats.max(1),
-        pin,
-    };
     // Fail before measuring anything if the JSON file cannot be written.
     if let Some(path) = &json {
         std::fs::write(path, "[]\n").map_err(|e| format!("--json {}: {e}", path.display()))?;
@@ -183,6 +195,38 @@ fn run_bench(
                     m.roofline_pct
                 );
                 rows.push(m);
+            }
+        }
+    }
+    if fsi {
+        println!();
+        for case in bench::FsiCase::ALL {
+            for (r, &t) in rooflines.iter().zip(threads) {
+                let fluid = bench::measure_fsi(case, false, t, r.gbps, timing)
+                    .map_err(|e| e.to_string())?;
+                let coupled =
+                    bench::measure_fsi(case, true, t, r.gbps, timing).map_err(|e| e.to_string())?;
+                for m in [&fluid, &coupled] {
+                    println!(
+                        "{:<24} {:>11} {:>7} {:>9.1} {:>8.1} {:>8.1}%",
+                        m.kernel,
+                        format!("{}x{}", m.nx, m.ny),
+                        t,
+                        m.mlups,
+                        m.gbps,
+                        m.roofline_pct
+                    );
+                }
+                println!(
+                    "{:<24} {:>11} {:>7} {:>8.1}% of fluid/{}",
+                    format!("fsi/{}", case.name()),
+                    "",
+                    t,
+                    100.0 * coupled.mlups / fluid.mlups,
+                    case.name()
+                );
+                rows.push(fluid);
+                rows.push(coupled);
             }
         }
     }

@@ -191,7 +191,7 @@ impl Simulation {
             sim.solids = solids;
             // F₀ from ξ₀ (SPEC §4 "Initial state"), before the initial collision.
             sim.coefficients.uniform_force = None;
-            sim.solid_force()?;
+            sim.solid_force(&Team::new(1))?;
         }
         sim.check_kernel()?;
         initialise(&mut sim.lattice, &sim.coefficients);
@@ -347,13 +347,13 @@ impl Simulation {
                     specialisation,
                 } if left >= 2 => {
                     for kind in [InPlaceStep::Stream, InPlaceStep::Local] {
-                        self.solid_step()?;
+                        self.solid_step(team)?;
                         self.in_place_half(team, width, specialisation, kind);
                     }
                     left -= 2;
                 }
                 _ => {
-                    self.solid_step()?;
+                    self.solid_step(team)?;
                     self.one_step(team, kernel);
                     left -= 1;
                 }
@@ -364,7 +364,7 @@ impl Simulation {
 
     /// SPEC §4 steps 1–6 for every body: advect d with the filtered mid-step velocity,
     /// then the stress and its divergence as the force of the coming LB step.
-    fn solid_step(&mut self) -> Result<()> {
+    fn solid_step(&mut self, team: &Team) -> Result<()> {
         if self.solids.is_empty() {
             return Ok(());
         }
@@ -373,15 +373,15 @@ impl Simulation {
         for solid in &mut self.solids {
             match solid {
                 Solid::Whole(s) => s.advect(u, &self.boundaries),
-                Solid::Windowed(w) => w.advect(&domain, u)?,
+                Solid::Windowed(w) => w.advect(&domain, u, team)?,
             }
         }
-        self.solid_force()
+        self.solid_force(team)
     }
 
     /// The force of the coming LB step: the driving force where there is fluid plus
     /// every body's ∇·(Hσ).
-    fn solid_force(&mut self) -> Result<()> {
+    fn solid_force(&mut self, team: &Team) -> Result<()> {
         let domain = self.domain();
         let shape = domain.shape;
         let driving = self.driving;
@@ -396,7 +396,7 @@ impl Simulation {
             match solid {
                 Solid::Whole(s) => s.force(fx, fy),
                 Solid::Windowed(w) => {
-                    w.add_force(&domain, [&mut *fx, &mut *fy], driving, rho, time)?
+                    w.add_force(&domain, [&mut *fx, &mut *fy], driving, rho, time, team)?
                 }
             }
         }

@@ -262,3 +262,41 @@ fn an_anchored_rectangle_follows_the_prescribed_rotation() {
     );
     assert!(back.abs() < 0.05, "axis {back} after the return");
 }
+
+/// The solid's row passes split a window's rows among the team; no node depends on the
+/// split, so one thread and two give the same bits.
+#[test]
+fn one_thread_and_two_give_the_same_bits_with_a_body() {
+    let run = |threads: usize| {
+        let (nx, ny) = (96, 48);
+        let mut config = Config::new(nx, ny, 1.0);
+        config.boundaries = lbrmt::Boundaries::channel();
+        config.forcing = lbrmt::Forcing::Uniform([2e-6, 0.0]);
+        config.threads = Some(threads);
+        let mut body = Body::whole_domain(2e-4, 6e-4);
+        body.shape = BodyShape::Rectangle {
+            center: [30.0, 24.0],
+            width: 10.0,
+            height: 16.0,
+        };
+        config.bodies = vec![body];
+        let mut sim = Simulation::new(config).unwrap();
+        sim.run(301);
+        assert!(sim.failure().is_none(), "{:?}", sim.failure());
+        let fields = sim.body_fields(0).unwrap();
+        (sim.ux().to_vec(), sim.force()[1].to_vec(), fields)
+    };
+    let (u1, f1, b1) = run(1);
+    let (u2, f2, b2) = run(2);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&u1), bits(&u2));
+    assert_eq!(bits(&f1), bits(&f2));
+    assert!(
+        f1.iter().any(|&f| f.abs() > 1e-9),
+        "the body exerts a force"
+    );
+    for c in 0..2 {
+        assert_eq!(bits(&b1.displacement[c]), bits(&b2.displacement[c]));
+    }
+    assert_eq!(bits(&b1.level_set), bits(&b2.level_set));
+}

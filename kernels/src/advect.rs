@@ -1,6 +1,11 @@
 //! Advection of the reference map's displacement d = x − ξ (SPEC §4 step 2):
-//! `∂t d = ū − (ū·∇) d`, in space by second-order ENO, written plainly (the reference;
-//! SIMD rows may follow).
+//! `∂t d = ū − (ū·∇) d`, in space by second-order ENO. [`rate_row`] is the plain
+//! reference; [`rate_row_lanes`] evaluates the same operations in `wide` lanes (both
+//! ENO branches, then a select), bit for bit equal to it.
+
+use crate::fused::Width;
+use crate::lanes::Lanes;
+use wide::{f64x4, f64x8};
 
 /// The ENO2 derivative at the centre of five equally spaced values `q[0..5]` (nodes −2..2)
 /// for a velocity `u`: the upwind one-sided 3-point difference or the centred one,
@@ -94,9 +99,150 @@ pub fn rate_row(
     }
 }
 
+/// Lanes that can pick between two values per lane.
+trait Select: Lanes {
+    fn abs(self) -> Self;
+    /// Per lane: `if a <= b { t } else { f }`.
+    fn if_le(a: Self, b: Self, t: Self, f: Self) -> Self;
+    /// Per lane: `if u > 0 { t } else { f }`.
+    fn if_positive(u: Self, t: Self, f: Self) -> Self;
+}
+
+impl Select for f64 {
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn if_le(a: Self, b: Self, t: Self, f: Self) -> Self {
+        if a <= b { t } else { f }
+    }
+    #[inline(always)]
+    fn if_positive(u: Self, t: Self, f: Self) -> Self {
+        if u > 0.0 { t } else { f }
+    }
+}
+
+macro_rules! select_for_wide {
+    ($t:ty) => {
+        impl Select for $t {
+            #[inline(always)]
+            fn abs(self) -> Self {
+                <$t>::abs(self)
+            }
+            #[inline(always)]
+            fn if_le(a: Self, b: Self, t: Self, f: Self) -> Self {
+                a.simd_le(b).select(t, f)
+            }
+            #[inline(always)]
+            fn if_positive(u: Self, t: Self, f: Self) -> Self {
+                u.simd_gt(<$t>::splat(0.0)).select(t, f)
+            }
+        }
+    };
+}
+select_for_wide!(f64x4);
+select_for_wide!(f64x8);
+
+/// [`eno2`] with both branches evaluated and the right one selected per lane.
+#[inline(always)]
+fn eno2_lanes<V: Select>(q: [V; 5], u: V) -> V {
+    let two = V::splat(2.0);
+    let half = V::splat(0.5);
+    let centred = q[3] - two * q[2] + q[1];
+    let pick = |upwind: V| V::if_le(upwind.abs(), centred.abs(), upwind, centred);
+    let from_left = (q[2] - q[1]) + half * pick(q[2] - two * q[1] + q[0]);
+    let from_right = (q[3] - q[2]) - half * pick(q[4] - two * q[3] + q[2]);
+    V::if_positive(u, from_left, from_right)
+}
+
+fn rate_run<V: Select>(
+    dx: [&[f64]; 5],
+    dy: [&[f64]; 5],
+    ux: &[f64],
+    uy: &[f64],
+    rx: &mut [f64],
+    ry: &mut [f64],
+) {
+    let n = rx.len();
+    let (ux, uy, ry) = (&ux[..n], &uy[..n], &mut ry[..n]);
+    let dx = dx.map(|r| &r[..n + 4]);
+    let dy = dy.map(|r| &r[..n + 4]);
+    let mut k = 0;
+    while k + V::WIDTH <= n {
+        let (u, v) = (V::load(ux, k), V::load(uy, k));
+        let along_x = |c: &[&[f64]; 5]| -> [V; 5] { std::array::from_fn(|o| V::load(c[2], k + o)) };
+        let along_y = |c: &[&[f64]; 5]| -> [V; 5] { std::array::from_fn(|r| V::load(c[r], k + 2)) };
+        let (dxdx, dxdy) = (eno2_lanes(along_x(&dx), u), eno2_lanes(along_y(&dx), v));
+        let (dydx, dydy) = (eno2_lanes(along_x(&dy), u), eno2_lanes(along_y(&dy), v));
+        (u - (u * dxdx + v * dxdy)).store(rx, k);
+        (v - (u * dydx + v * dydy)).store(ry, k);
+        k += V::WIDTH;
+    }
+    if k < n {
+        rate_row(
+            dx.map(|r| &r[k..]),
+            dy.map(|r| &r[k..]),
+            &ux[k..],
+            &uy[k..],
+            &mut rx[k..],
+            &mut ry[k..],
+        );
+    }
+}
+
+/// [`rate_row`] in lanes of `width`, bit for bit equal to it.
+///
+/// # Panics
+/// If a row of d is shorter than `rx.len() + 4` or another slice shorter than `rx`.
+pub fn rate_row_lanes(
+    width: Width,
+    dx: [&[f64]; 5],
+    dy: [&[f64]; 5],
+    ux: &[f64],
+    uy: &[f64],
+    rx: &mut [f64],
+    ry: &mut [f64],
+) {
+    match width {
+        Width::Scalar => rate_run::<f64>(dx, dy, ux, uy, rx, ry),
+        Width::X4 => rate_run::<f64x4>(dx, dy, ux, uy, rx, ry),
+        Width::X8 => rate_run::<f64x8>(dx, dy, ux, uy, rx, ry),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lanes_are_the_reference_bit_for_bit() {
+        let mut state = 11u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        // 21 nodes: two packs of eight and a remainder; signs of u and v mixed.
+        let n = 21;
+        let rows: Vec<Vec<f64>> = (0..10)
+            .map(|_| (0..n + 4).map(|_| next()).collect())
+            .collect();
+        let (ux, uy): (Vec<f64>, Vec<f64>) = (0..n).map(|_| (next(), next())).unzip();
+        let dx: [&[f64]; 5] = std::array::from_fn(|r| rows[r].as_slice());
+        let dy: [&[f64]; 5] = std::array::from_fn(|r| rows[5 + r].as_slice());
+        let (mut rx, mut ry) = (vec![0.0; n], vec![0.0; n]);
+        rate_row(dx, dy, &ux, &uy, &mut rx, &mut ry);
+        for width in [Width::Scalar, Width::X4, Width::X8] {
+            let (mut lx, mut ly) = (vec![0.0; n], vec![0.0; n]);
+            rate_row_lanes(width, dx, dy, &ux, &uy, &mut lx, &mut ly);
+            for k in 0..n {
+                assert_eq!(lx[k].to_bits(), rx[k].to_bits(), "{width:?} node {k}");
+                assert_eq!(ly[k].to_bits(), ry[k].to_bits(), "{width:?} node {k}");
+            }
+        }
+    }
 
     #[test]
     fn eno2_is_exact_for_quadratics_and_picks_the_smoother_stencil() {

@@ -9,6 +9,8 @@
 //! 3 × 3 normal matrix's reciprocal condition number (1-norm) is below 1e-8, up to 6. Its
 //! value is C.
 
+use crate::team::Team;
+
 /// No layer: beyond the band.
 pub const NO_LAYER: u8 = u8::MAX;
 
@@ -40,8 +42,10 @@ pub struct Unfittable {
 }
 
 /// Assigns layers 0..=`layers` from `phi` on an `nx × ny` window (row-major) and
-/// extrapolates both components of `d` into layers 1..=`layers`.
-pub fn extrapolate(
+/// extrapolates both components of `d` into layers 1..=`layers`. A layer's fits read only
+/// lower layers, so the team shares each layer's nodes.
+pub(crate) fn extrapolate(
+    team: &Team,
     phi: &[f64],
     d: [&mut [f64]; 2],
     layer: &mut [u8],
@@ -79,11 +83,15 @@ pub fn extrapolate(
             }
         }
         next.sort_unstable();
-        for &k in &next {
-            let (i, j) = (k % nx, k / nx);
-            let [vx, vy] = fit(layer, [&*dx, &*dy], (nx, ny), (i, j), current)?;
-            dx[k] = vx;
-            dy[k] = vy;
+        let fits = {
+            let (layer, d) = (&*layer, [&*dx, &*dy]);
+            super::rows::map(team, next.len(), Ok([0.0; 2]), |n| {
+                let k = next[n];
+                fit(layer, d, (nx, ny), (k % nx, k / nx), current)
+            })
+        };
+        for (&k, value) in next.iter().zip(fits) {
+            [dx[k], dy[k]] = value?;
         }
         front = next;
     }
@@ -193,7 +201,8 @@ mod tests {
         }
         let mut layer = vec![0; n * n];
         let [a, b] = &mut d;
-        extrapolate(phi, [a, b], &mut layer, (n, n), layers).expect("a disc is fittable");
+        extrapolate(&Team::new(1), phi, [a, b], &mut layer, (n, n), layers)
+            .expect("a disc is fittable");
         (layer, d)
     }
 
@@ -277,7 +286,7 @@ mod tests {
         let mut d = [vec![0.0; n * n], vec![0.0; n * n]];
         let mut layer = vec![0; n * n];
         let [a, b] = &mut d;
-        let err = extrapolate(&phi, [a, b], &mut layer, (n, n), 3).unwrap_err();
+        let err = extrapolate(&Team::new(1), &phi, [a, b], &mut layer, (n, n), 3).unwrap_err();
         assert_eq!(err.layer, 1);
         assert_eq!(err.donors, 1);
         assert!(
@@ -296,7 +305,7 @@ mod tests {
         let mut d = [vec![0.0; n * n], vec![0.0; n * n]];
         let mut layer = vec![0; n * n];
         let [a, b] = &mut d;
-        let err = extrapolate(&phi, [a, b], &mut layer, (n, n), 2).unwrap_err();
+        let err = extrapolate(&Team::new(1), &phi, [a, b], &mut layer, (n, n), 2).unwrap_err();
         assert_eq!(err.layer, 1);
         assert!(err.donors >= MIN_DONORS);
     }

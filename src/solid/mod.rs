@@ -7,7 +7,9 @@
 
 pub mod band;
 mod coupling;
+mod passes;
 mod reinit;
+mod rows;
 mod shape;
 pub mod stability;
 mod window;

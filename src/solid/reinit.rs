@@ -85,7 +85,15 @@ mod tests {
         let mut d = [vec![0.0; n * n], vec![0.0; n * n]];
         let mut layer = vec![0; n * n];
         let [a, b] = &mut d;
-        band::extrapolate(phi, [a, b], &mut layer, (n, n), layers).expect("fittable");
+        band::extrapolate(
+            &crate::team::Team::new(1),
+            phi,
+            [a, b],
+            &mut layer,
+            (n, n),
+            layers,
+        )
+        .expect("fittable");
         let mut out = phi.to_vec();
         band_distance(&mut out, &layer, (n, n), layers);
         (layer, out)

@@ -11,14 +11,14 @@
 
 use super::band::{self, NO_LAYER};
 use super::coupling::FILTER;
+use super::passes::{FaceInputs, View, divergence, face_stress, rates};
+use super::rows::for_rows;
 use super::{Body, BodyShape};
 use crate::boundary::{Boundaries, Side};
 use crate::error::{Error, Result};
 use crate::lattice::Shape;
-use lbrmt_kernels::advect::eno2_masked;
-use lbrmt_kernels::stress::{
-    BLUR_HALF_WIDTH, Material, cauchy_stress, smoothed_heaviside, x_face_gradient, y_face_gradient,
-};
+use crate::team::Team;
+use lbrmt_kernels::stress::{BLUR_HALF_WIDTH, Material, smoothed_heaviside};
 
 /// Nodes between the band and the window's edge after the window moves.
 const MARGIN: isize = 4;
@@ -90,6 +90,22 @@ pub(crate) struct WindowedBody {
     layer: Vec<u8>,
     /// u^(n−1) at the window and its ring, remembered for the mid-step velocity.
     previous_u: [Vec<f64>; 2],
+    /// Scratch arrays of a step, kept to spare allocations.
+    work: Work,
+}
+
+/// Scratch arrays of a step: sized to the window on use.
+#[derive(Clone, Debug, Default)]
+struct Work {
+    ring: [Vec<f64>; 2],
+    tmp: Vec<f64>,
+    ubar: [Vec<f64>; 2],
+    r1: [Vec<f64>; 2],
+    r2: [Vec<f64>; 2],
+    star: [Vec<f64>; 2],
+    sx: [Vec<f64>; 3],
+    sy: [Vec<f64>; 3],
+    force: [Vec<f64>; 2],
 }
 
 fn solid_error(index: usize, what: String) -> Error {
@@ -159,12 +175,13 @@ impl WindowedBody {
             phi: vec![f64::INFINITY; nodes],
             layer: vec![NO_LAYER; nodes],
             previous_u: [Vec::new(), Vec::new()],
+            work: Work::default(),
         };
         for k in 0..nodes {
             w.phi[k] = w.level(k);
             w.layer[k] = if w.phi[k] < 0.0 { 0 } else { NO_LAYER };
         }
-        w.extrapolate()?;
+        w.extrapolate(&Team::new(1))?;
         let ring = w.ring_nodes();
         w.previous_u = [vec![f64::NAN; ring], vec![f64::NAN; ring]];
         w.remember_velocity(domain, u);
@@ -265,14 +282,15 @@ impl WindowedBody {
     }
 
     /// Layers from φ and the band's d; checks that the outer layer carries no stress.
-    fn extrapolate(&mut self) -> Result<()> {
+    fn extrapolate(&mut self, team: &Team) -> Result<()> {
         for (p, l) in self.phi.iter_mut().zip(&self.layer) {
             if *l == NO_LAYER {
                 *p = f64::INFINITY;
             }
         }
         let [dx, dy] = &mut self.d;
-        band::extrapolate(&self.phi, [dx, dy], &mut self.layer, (self.size[0], self.size[1]), self.layers).map_err(|e| {
+        let (dx, dy) = (dx.as_mut_slice(), dy.as_mut_slice());
+        band::extrapolate(team, &self.phi, [dx, dy], &mut self.layer, (self.size[0], self.size[1]), self.layers).map_err(|e| {
             let (i, j) = (self.origin[0] + e.node.0 as isize, self.origin[1] + e.node.1 as isize);
             solid_error(
                 self.index,
@@ -286,10 +304,13 @@ impl WindowedBody {
                     self.d[0][k] = 0.0;
                     self.d[1][k] = 0.0;
                 }
-                0 => {}
-                _ => self.phi[k] = self.level(k),
+                // Beyond the second layer the distance below replaces φ₀(ξ) entirely.
+                l if l > 2 => self.phi[k] = f64::from(l),
+                _ => {}
             }
         }
+        // The first layer's distance comes from the slope of φ₀(ξ) over layers 0–2.
+        self.relabel(team, |l| l == 1 || l == 2);
         super::reinit::band_distance(
             &mut self.phi,
             &self.layer,
@@ -322,75 +343,70 @@ impl WindowedBody {
 
     /// Steps 1–4: the filtered mid-step velocity, Heun + ENO2 advection of d on every
     /// node that has d, relabelling, the band; then the window follows the body.
-    pub fn advect(&mut self, domain: &Domain, u: [&[f64]; 2]) -> Result<()> {
-        let ubar = self.advection_velocity(domain, u);
+    pub fn advect(&mut self, domain: &Domain, u: [&[f64]; 2], team: &Team) -> Result<()> {
+        self.advection_velocity(domain, u);
         let [w, h] = self.size;
-        let has = |layer: &[u8], a: isize, b: isize| {
-            a >= 0
-                && b >= 0
-                && (a as usize) < w
-                && (b as usize) < h
-                && layer[b as usize * w + a as usize] != NO_LAYER
-        };
-        let rate = |d: &[Vec<f64>; 2], out: &mut [Vec<f64>; 2]| {
-            for k in 0..w * h {
-                if self.layer[k] == NO_LAYER {
-                    continue;
-                }
-                let (a, b) = ((k % w) as isize, (k / w) as isize);
-                let (uu, vv) = (ubar[0][k], ubar[1][k]);
-                let mask_x: [bool; 5] =
-                    std::array::from_fn(|o| has(&self.layer, a + o as isize - 2, b));
-                let mask_y: [bool; 5] =
-                    std::array::from_fn(|o| has(&self.layer, a, b + o as isize - 2));
-                let at = |c: usize, aa: isize, bb: isize, m: bool| {
-                    if m {
-                        d[c][bb as usize * w + aa as usize]
-                    } else {
-                        0.0
-                    }
-                };
-                for c in 0..2 {
-                    let qx: [f64; 5] =
-                        std::array::from_fn(|o| at(c, a + o as isize - 2, b, mask_x[o]));
-                    let qy: [f64; 5] =
-                        std::array::from_fn(|o| at(c, a, b + o as isize - 2, mask_y[o]));
-                    let grad = (eno2_masked(qx, mask_x, uu), eno2_masked(qy, mask_y, vv));
-                    let own = if c == 0 { uu } else { vv };
-                    out[c][k] = own - (uu * grad.0 + vv * grad.1);
-                }
+        let n = w * h;
+        let work = &mut self.work;
+        for v in work.r1.iter_mut().chain(&mut work.r2).chain(&mut work.star) {
+            v.resize(n, 0.0);
+        }
+        let ubar = [work.ubar[0].as_slice(), work.ubar[1].as_slice()];
+        let layer = &self.layer;
+        fn view<'a>(w: usize, h: usize, d: &'a [Vec<f64>; 2], layer: &'a [u8]) -> View<'a> {
+            View {
+                w,
+                h,
+                d: [&d[0], &d[1]],
+                layer,
             }
-        };
-        let mut r1 = [vec![0.0; w * h], vec![0.0; w * h]];
-        rate(&self.d, &mut r1);
-        let mut star = self.d.clone();
+        }
+        let [r1x, r1y] = &mut work.r1;
+        rates(team, view(w, h, &self.d, layer), ubar, [r1x, r1y]);
         for c in 0..2 {
-            for k in 0..w * h {
-                star[c][k] += r1[c][k];
+            for ((s, &d), &r) in work.star[c].iter_mut().zip(&self.d[c]).zip(&work.r1[c]) {
+                *s = d + r;
             }
         }
-        let mut r2 = [vec![0.0; w * h], vec![0.0; w * h]];
-        rate(&star, &mut r2);
-        for k in 0..w * h {
-            if self.layer[k] == NO_LAYER {
-                continue;
+        let [r2x, r2y] = &mut work.r2;
+        rates(team, view(w, h, &work.star, layer), ubar, [r2x, r2y]);
+        for c in 0..2 {
+            for ((d, &r1), &r2) in self.d[c].iter_mut().zip(&work.r1[c]).zip(&work.r2[c]) {
+                *d += 0.5 * (r1 + r2);
             }
-            for c in 0..2 {
-                self.d[c][k] += 0.5 * (r1[c][k] + r2[c][k]);
-            }
-            self.phi[k] = self.level(k);
         }
+        // Nodes beyond the band have rate 0, so their d (0) is unchanged.
+        self.relabel(team, |l| l != NO_LAYER);
         self.refresh_images();
-        self.extrapolate()?;
+        self.extrapolate(team)?;
         self.follow(domain);
         Ok(())
     }
 
+    /// φ = φ₀(x − d) at the nodes whose layer passes `which`, by rows on the team.
+    fn relabel(&mut self, team: &Team, which: impl Fn(u8) -> bool + Sync) {
+        let mut phi = std::mem::take(&mut self.phi);
+        let w = self.size[0];
+        let this = &*self;
+        for_rows(team, w, self.size[1], [&mut phi], |rows, [part]| {
+            for k in rows.start * w..rows.end * w {
+                if which(this.layer[k]) {
+                    part[k - rows.start * w] = this.level(k);
+                }
+            }
+        });
+        self.phi = phi;
+    }
+
     /// ū = 1.5 u^(n−1) − 0.5 u^(n−2) on the window and its ring, mirrored at walls,
-    /// filtered; returned on the window's nodes.
-    fn advection_velocity(&mut self, domain: &Domain, u: [&[f64]; 2]) -> [Vec<f64>; 2] {
+    /// filtered; into `work.ubar` on the window's nodes.
+    fn advection_velocity(&mut self, domain: &Domain, u: [&[f64]; 2]) {
         let rs = self.ring_size();
-        let mut ub = [vec![f64::NAN; rs[0] * rs[1]], vec![f64::NAN; rs[0] * rs[1]]];
+        let mut ub = std::mem::take(&mut self.work.ring);
+        for c in 0..2 {
+            ub[c].clear();
+            ub[c].resize(rs[0] * rs[1], f64::NAN);
+        }
         let unwrapped = |k: usize| {
             (
                 self.origin[0] - RING + (k % rs[0]) as isize,
@@ -452,30 +468,33 @@ impl WindowedBody {
         }
         let [w, h] = self.size;
         let r = RING as usize;
-        let mut out = [vec![0.0; w * h], vec![0.0; w * h]];
+        let work = &mut self.work;
+        work.tmp.resize(w * rs[1], 0.0);
         for c in 0..2 {
+            let out = &mut work.ubar[c];
+            out.resize(w * h, 0.0);
             if !self.filter {
                 for b in 0..h {
-                    for a in 0..w {
-                        out[c][b * w + a] = ub[c][(b + r) * rs[0] + a + r];
-                    }
+                    out[b * w..(b + 1) * w]
+                        .copy_from_slice(&ub[c][(b + r) * rs[0] + r..(b + r) * rs[0] + r + w]);
                 }
                 continue;
             }
             // x pass on every ring row, for the window's columns; then the y pass.
-            let mut tmp = vec![0.0; w * rs[1]];
+            let tmp = &mut work.tmp;
             for b in 0..rs[1] {
+                let row = &ub[c][b * rs[0]..(b + 1) * rs[0]];
                 for a in 0..w {
-                    tmp[b * w + a] = (0..5).map(|o| FILTER[o] * ub[c][b * rs[0] + a + o]).sum();
+                    tmp[b * w + a] = (0..5).map(|o| FILTER[o] * row[a + o]).sum();
                 }
             }
             for b in 0..h {
                 for a in 0..w {
-                    out[c][b * w + a] = (0..5).map(|o| FILTER[o] * tmp[(b + o) * w + a]).sum();
+                    out[b * w + a] = (0..5).map(|o| FILTER[o] * tmp[(b + o) * w + a]).sum();
                 }
             }
         }
-        out
+        work.ring = ub;
     }
 
     /// Moves (and if needed grows) the window when the band nears its edge: centred on
@@ -582,60 +601,83 @@ impl WindowedBody {
     /// `rho` is the density of the last step, `time` the step the force is for (the
     /// anchor's θ is evaluated there).
     pub fn add_force(
-        &self,
+        &mut self,
         domain: &Domain,
         f: [&mut [f64]; 2],
         driving: [f64; 2],
         rho: &[f64],
         time: f64,
+        team: &Team,
     ) -> Result<()> {
         let [w, h] = self.size;
-        let (sx, sy) = self.face_stress()?;
+        let mut work = std::mem::take(&mut self.work);
+        self.face_stress(team, &mut work.sx, &mut work.sy)?;
+        let this = &*self;
+        let anchor = self.anchor.map(|a| (a, a.angle(time).sin_cos()));
+        // Driving force removed where the body is, the anchor's pull: per node.
+        let extra = |k: usize| {
+            let mut e = [0.0; 2];
+            if this.layer[k] == NO_LAYER {
+                return e;
+            }
+            let weight = smoothed_heaviside(this.phi[k], this.blur);
+            e[0] -= driving[0] * weight;
+            e[1] -= driving[1] * weight;
+            if let Some((anchor, (s, c))) = anchor {
+                let x = this.position(k);
+                let xi = [x[0] - this.d[0][k], x[1] - this.d[1][k]];
+                let rel = [xi[0] - anchor.center[0], xi[1] - anchor.center[1]];
+                let pull = smoothed_heaviside(rel[0].hypot(rel[1]) - anchor.radius, this.blur);
+                let (a, b) = ((k % w) as isize, (k / w) as isize);
+                if pull > 0.0
+                    && let Some((gi, gj)) = domain.node(this.origin[0] + a, this.origin[1] + b)
+                {
+                    let target = [
+                        anchor.center[0] + c * rel[0] - s * rel[1],
+                        anchor.center[1] + s * rel[0] + c * rel[1],
+                    ];
+                    let k_rho = super::ANCHOR_STIFFNESS * rho[domain.shape.idx(gi, gj)] * pull;
+                    e[0] += k_rho * (target[0] - x[0]);
+                    e[1] += k_rho * (target[1] - x[1]);
+                }
+            }
+            e
+        };
+        for v in work.force.iter_mut() {
+            v.resize(w * h, 0.0);
+        }
+        let [wx, wy] = &mut work.force;
+        divergence(
+            team,
+            (w, h),
+            [&work.sx[0], &work.sx[1], &work.sx[2]],
+            [&work.sy[0], &work.sy[1], &work.sy[2]],
+            extra,
+            [wx, wy],
+        );
         let [fx, fy] = f;
         for b in 0..h {
+            let j = self.origin[1] + b as isize;
             for a in 0..w {
                 let k = b * w + a;
-                let (i, j) = (self.origin[0] + a as isize, self.origin[1] + b as isize);
-                let Some((gi, gj)) = domain.node(i, j) else {
-                    continue;
-                };
                 if !self.owned(k) {
                     continue;
                 }
-                let right = (a + 1 < w).then(|| k + 1);
-                let up = (b + 1 < h).then(|| k + w);
-                let next =
-                    |s: &[Vec<f64>; 3], q: usize, n: Option<usize>| n.map_or(0.0, |n| s[q][n]);
-                let force_x = next(&sx, 0, right) - sx[0][k] + next(&sy, 1, up) - sy[1][k];
-                let force_y = next(&sx, 1, right) - sx[1][k] + next(&sy, 2, up) - sy[2][k];
-                let weight = smoothed_heaviside(self.phi[k], self.blur);
-                let g = domain.shape.idx(gi, gj);
-                fx[g] += force_x - driving[0] * weight;
-                fy[g] += force_y - driving[1] * weight;
-                if let (Some(anchor), true) = (self.anchor, self.layer[k] != NO_LAYER) {
-                    let x = self.position(k);
-                    let xi = [x[0] - self.d[0][k], x[1] - self.d[1][k]];
-                    let rel = [xi[0] - anchor.center[0], xi[1] - anchor.center[1]];
-                    let pull = smoothed_heaviside(rel[0].hypot(rel[1]) - anchor.radius, self.blur);
-                    if pull > 0.0 {
-                        let (s, c) = anchor.angle(time).sin_cos();
-                        let target = [
-                            anchor.center[0] + c * rel[0] - s * rel[1],
-                            anchor.center[1] + s * rel[0] + c * rel[1],
-                        ];
-                        let k_rho = super::ANCHOR_STIFFNESS * rho[g] * pull;
-                        fx[g] += k_rho * (target[0] - x[0]);
-                        fy[g] += k_rho * (target[1] - x[1]);
-                    }
+                if let Some((gi, gj)) = domain.node(self.origin[0] + a as isize, j) {
+                    let g = domain.shape.idx(gi, gj);
+                    fx[g] += work.force[0][k];
+                    fy[g] += work.force[1][k];
                 }
             }
         }
+        self.work = work;
         Ok(())
     }
 
     /// The largest |Hσ| component over the faces.
     pub fn max_stress(&self) -> Result<f64> {
-        let (sx, sy) = self.face_stress()?;
+        let (mut sx, mut sy) = (Default::default(), Default::default());
+        self.face_stress(&Team::new(1), &mut sx, &mut sy)?;
         Ok(sx
             .iter()
             .chain(&sy)
@@ -645,80 +687,47 @@ impl WindowedBody {
 
     /// Hσ at the x-faces (a − ½, b) and y-faces (a, b − ½), stored at (a, b): at every
     /// face whose stencil nodes all have d; an error where a face with H > 0 lacks one.
-    #[allow(clippy::type_complexity)]
-    fn face_stress(&self) -> Result<([Vec<f64>; 3], [Vec<f64>; 3])> {
+    fn face_stress(
+        &self,
+        team: &Team,
+        sx: &mut [Vec<f64>; 3],
+        sy: &mut [Vec<f64>; 3],
+    ) -> Result<()> {
         let [w, h] = self.size;
-        let has = |a: isize, b: isize| {
-            a >= 0
-                && b >= 0
-                && (a as usize) < w
-                && (b as usize) < h
-                && self.layer[b as usize * w + a as usize] != NO_LAYER
+        for v in sx.iter_mut().chain(sy.iter_mut()) {
+            v.resize(w * h, 0.0);
+        }
+        let view = View {
+            w,
+            h,
+            d: [&self.d[0], &self.d[1]],
+            layer: &self.layer,
         };
-        let d = |c: usize, a: isize, b: isize| self.d[c][b as usize * w + a as usize];
-        let phi = |a: isize, b: isize| self.phi[b as usize * w + a as usize];
-        let mut sx = [vec![0.0; w * h], vec![0.0; w * h], vec![0.0; w * h]];
-        let mut sy = [vec![0.0; w * h], vec![0.0; w * h], vec![0.0; w * h]];
-        for b in 0..h as isize {
-            for a in 0..w as isize {
-                let k = b as usize * w + a as usize;
-                let images = SPAN_IMAGES;
+        let images = SPAN_IMAGES;
+        let inputs = FaceInputs {
+            phi: &self.phi,
+            blur: self.blur,
+            material: self.material,
+            // The force of the body's own nodes needs faces up to one past the period;
+            // images farther out would only repeat them.
+            skip: |a: isize, b: isize| {
                 let beyond = |v: isize, axis: usize| {
                     self.span[axis] && (v < images || v > self.size[axis] as isize - images)
                 };
-                // The force of the body's own nodes needs faces up to one past the
-                // period; images farther out would only repeat them.
-                if beyond(a, 0) || beyond(b, 1) {
-                    continue;
-                }
-                for (x_face, out) in [(true, &mut sx), (false, &mut sy)] {
-                    let (pa, pb) = if x_face { (a - 1, b) } else { (a, b - 1) };
-                    if !has(a, b) || !has(pa, pb) {
-                        continue;
-                    }
-                    let weight = smoothed_heaviside(0.5 * (phi(a, b) + phi(pa, pb)), self.blur);
-                    if weight == 0.0 {
-                        continue;
-                    }
-                    let stencil = |c: usize| -> Option<[[f64; 2]; 3]> {
-                        let mut block = [[0.0; 2]; 3];
-                        for (r, row) in block.iter_mut().enumerate() {
-                            for (k2, v) in row.iter_mut().enumerate() {
-                                let (na, nb) = if x_face {
-                                    (a - 1 + k2 as isize, b - 1 + r as isize)
-                                } else {
-                                    (a - 1 + r as isize, b - 1 + k2 as isize)
-                                };
-                                if !has(na, nb) {
-                                    return None;
-                                }
-                                *v = d(c, na, nb);
-                            }
-                        }
-                        Some(block)
-                    };
-                    let (Some(bx), Some(by)) = (stencil(0), stencil(1)) else {
-                        let (i, j) = (self.origin[0] + a, self.origin[1] + b);
-                        return Err(solid_error(
-                            self.index,
-                            format!(
-                                "the face at node ({i}, {j}) carries stress but its stencil leaves the band: widen it (band_layers), or the body touches a wall, which is not supported yet"
-                            ),
-                        ));
-                    };
-                    let grad = if x_face {
-                        x_face_gradient(bx, by)
-                    } else {
-                        y_face_gradient(bx, by)
-                    };
-                    let s = cauchy_stress(grad, self.material);
-                    for q in 0..3 {
-                        out[q][k] = weight * s[q];
-                    }
-                }
-            }
-        }
-        Ok((sx, sy))
+                beyond(a, 0) || beyond(b, 1)
+            },
+        };
+        let [x0, x1, x2] = sx;
+        let [y0, y1, y2] = sy;
+        face_stress(team, view, &inputs, [x0, x1, x2], [y0, y1, y2]).map_err(|(a, b)| {
+            let (i, j) = (self.origin[0] + a, self.origin[1] + b);
+            solid_error(
+                self.index,
+                format!(
+                    "the face at node ({i}, {j}) carries stress but its stencil leaves the band: widen it (band_layers), or the body touches a wall, which is not supported yet"
+                ),
+            )
+        })
     }
 
     /// d and φ of the nodes that have d, written at their grid nodes (`j * nx + i`).

@@ -1,0 +1,252 @@
+//! The row passes of a windowed body's step (SPEC §4 steps 2, 5, 6), shared among the
+//! run's team: the advection rate, the H-weighted face stress and its divergence.
+//!
+//! Nodes whose whole stencil has d run the `wide` row kernels (`rate_row_lanes`,
+//! `stress_faces`); the few at the band's edge take the masked scalar path.
+
+// Row passes index several parallel arrays by one node index.
+#![allow(clippy::needless_range_loop)]
+
+use super::band::NO_LAYER;
+use super::rows::for_rows;
+use crate::team::Team;
+use lbrmt_kernels::advect::{eno2_masked, rate_row_lanes};
+use lbrmt_kernels::fused::Width;
+use lbrmt_kernels::stress::{
+    Material, smoothed_heaviside, stress_faces, x_face_gradient, y_face_gradient,
+};
+use std::sync::Mutex;
+
+/// A window's displacement and layers, `w × h` nodes, row-major.
+#[derive(Clone, Copy)]
+pub(crate) struct View<'a> {
+    pub w: usize,
+    pub h: usize,
+    pub d: [&'a [f64]; 2],
+    pub layer: &'a [u8],
+}
+
+impl View<'_> {
+    #[inline]
+    fn has(&self, a: isize, b: isize) -> bool {
+        a >= 0
+            && b >= 0
+            && (a as usize) < self.w
+            && (b as usize) < self.h
+            && self.layer[b as usize * self.w + a as usize] != NO_LAYER
+    }
+
+    /// Whether node (a, b) and the four nodes either side of it along x and y have d.
+    #[inline]
+    fn full(&self, a: usize, b: usize) -> bool {
+        if a < 2 || b < 2 || a + 2 >= self.w || b + 2 >= self.h {
+            return false;
+        }
+        let k = b * self.w + a;
+        let w = self.w;
+        [
+            k - 2,
+            k - 1,
+            k,
+            k + 1,
+            k + 2,
+            k - 2 * w,
+            k - w,
+            k + w,
+            k + 2 * w,
+        ]
+        .iter()
+        .all(|&n| self.layer[n] != NO_LAYER)
+    }
+
+    /// The rate at a node whose stencil lacks some d: ENO2 where it can, first order
+    /// where it cannot (SPEC §4 step 2).
+    fn masked_rate(&self, a: usize, b: usize, u: f64, v: f64) -> [f64; 2] {
+        let (a, b) = (a as isize, b as isize);
+        let mask_x: [bool; 5] = std::array::from_fn(|o| self.has(a + o as isize - 2, b));
+        let mask_y: [bool; 5] = std::array::from_fn(|o| self.has(a, b + o as isize - 2));
+        let at = |c: usize, aa: isize, bb: isize, m: bool| {
+            if m {
+                self.d[c][bb as usize * self.w + aa as usize]
+            } else {
+                0.0
+            }
+        };
+        std::array::from_fn(|c| {
+            let qx: [f64; 5] = std::array::from_fn(|o| at(c, a + o as isize - 2, b, mask_x[o]));
+            let qy: [f64; 5] = std::array::from_fn(|o| at(c, a, b + o as isize - 2, mask_y[o]));
+            let grad = (eno2_masked(qx, mask_x, u), eno2_masked(qy, mask_y, v));
+            let own = if c == 0 { u } else { v };
+            own - (u * grad.0 + v * grad.1)
+        })
+    }
+}
+
+/// r = ū − (ū·∇) d at every node that has d, 0 elsewhere.
+pub(crate) fn rates(team: &Team, view: View, ubar: [&[f64]; 2], out: [&mut [f64]; 2]) {
+    let (w, h) = (view.w, view.h);
+    for_rows(team, w, h, out, |rows, [rx, ry]| {
+        for b in rows.clone() {
+            let local = (b - rows.start) * w;
+            let (rx, ry) = (&mut rx[local..local + w], &mut ry[local..local + w]);
+            if b >= 2 && b + 2 < h && w > 4 {
+                let dx: [&[f64]; 5] =
+                    std::array::from_fn(|r| &view.d[0][(b + r - 2) * w..(b + r - 1) * w]);
+                let dy: [&[f64]; 5] =
+                    std::array::from_fn(|r| &view.d[1][(b + r - 2) * w..(b + r - 1) * w]);
+                rate_row_lanes(
+                    Width::X8,
+                    dx,
+                    dy,
+                    &ubar[0][b * w + 2..(b + 1) * w - 2],
+                    &ubar[1][b * w + 2..(b + 1) * w - 2],
+                    &mut rx[2..w - 2],
+                    &mut ry[2..w - 2],
+                );
+            }
+            for a in 0..w {
+                let k = b * w + a;
+                if view.layer[k] == NO_LAYER {
+                    (rx[a], ry[a]) = (0.0, 0.0);
+                } else if !view.full(a, b) {
+                    [rx[a], ry[a]] = view.masked_rate(a, b, ubar[0][k], ubar[1][k]);
+                }
+            }
+        }
+    });
+}
+
+/// What the face pass needs besides the window's d.
+pub(crate) struct FaceInputs<'a, S: Fn(isize, isize) -> bool + Sync> {
+    pub phi: &'a [f64],
+    pub blur: f64,
+    pub material: Material,
+    /// Faces stored at these nodes are not needed (images of a spanned axis).
+    pub skip: S,
+}
+
+/// Hσ at the x-faces (a − ½, b) and y-faces (a, b − ½), stored at (a, b), at every face
+/// whose nodes both have d and whose H is positive; `Err((a, b))` names a node whose
+/// face carries stress but whose stencil leaves the band.
+pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
+    team: &Team,
+    view: View,
+    inputs: &FaceInputs<S>,
+    sx: [&mut [f64]; 3],
+    sy: [&mut [f64]; 3],
+) -> Result<(), (isize, isize)> {
+    let (w, h) = (view.w, view.h);
+    let failure = Mutex::new(None);
+    let [a0, a1, a2] = sx;
+    let [b0, b1, b2] = sy;
+    for_rows(team, w, h, [a0, a1, a2, b0, b1, b2], |rows, parts| {
+        let [x0, x1, x2, y0, y1, y2] = parts;
+        let mut outs = [[x0, x1, x2], [y0, y1, y2]];
+        let mut faces: Vec<(usize, f64)> = Vec::with_capacity(w);
+        let mut grad: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(w));
+        let mut stress: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; w]);
+        for b in rows.clone() {
+            let local = (b - rows.start) * w;
+            for out in outs.iter_mut() {
+                for o in out.iter_mut() {
+                    o[local..local + w].fill(0.0);
+                }
+            }
+            for (x_face, out) in [true, false].into_iter().zip(outs.iter_mut()) {
+                faces.clear();
+                grad.iter_mut().for_each(Vec::clear);
+                for a in 0..w {
+                    let (ai, bi) = (a as isize, b as isize);
+                    if (inputs.skip)(ai, bi) {
+                        continue;
+                    }
+                    let (pa, pb) = if x_face { (ai - 1, bi) } else { (ai, bi - 1) };
+                    if !view.has(ai, bi) || !view.has(pa, pb) {
+                        continue;
+                    }
+                    let k = b * w + a;
+                    let p = pb as usize * w + pa as usize;
+                    let weight =
+                        smoothed_heaviside(0.5 * (inputs.phi[k] + inputs.phi[p]), inputs.blur);
+                    if weight == 0.0 {
+                        continue;
+                    }
+                    let block = |c: usize| -> Option<[[f64; 2]; 3]> {
+                        let mut block = [[0.0; 2]; 3];
+                        for (r, row) in block.iter_mut().enumerate() {
+                            for (k2, v) in row.iter_mut().enumerate() {
+                                let (na, nb) = if x_face {
+                                    (ai - 1 + k2 as isize, bi - 1 + r as isize)
+                                } else {
+                                    (ai - 1 + r as isize, bi - 1 + k2 as isize)
+                                };
+                                if !view.has(na, nb) {
+                                    return None;
+                                }
+                                *v = view.d[c][nb as usize * w + na as usize];
+                            }
+                        }
+                        Some(block)
+                    };
+                    let (Some(bx), Some(by)) = (block(0), block(1)) else {
+                        failure
+                            .lock()
+                            .expect("a failure is stored whole")
+                            .get_or_insert((ai, bi));
+                        continue;
+                    };
+                    let g = if x_face {
+                        x_face_gradient(bx, by)
+                    } else {
+                        y_face_gradient(bx, by)
+                    };
+                    for q in 0..4 {
+                        grad[q].push(g[q]);
+                    }
+                    faces.push((a, weight));
+                }
+                let n = faces.len();
+                let [s0, s1, s2] = &mut stress;
+                stress_faces(
+                    Width::X8,
+                    [&grad[0], &grad[1], &grad[2], &grad[3]],
+                    [&mut s0[..n], &mut s1[..n], &mut s2[..n]],
+                    inputs.material,
+                );
+                for (f, &(a, weight)) in faces.iter().enumerate() {
+                    for q in 0..3 {
+                        out[q][local + a] = weight * stress[q][f];
+                    }
+                }
+            }
+        }
+    });
+    match failure.into_inner().expect("a failure is stored whole") {
+        Some(node) => Err(node),
+        None => Ok(()),
+    }
+}
+
+/// ∇·(Hσ) at every node (thesis Eq. 2.17) plus `extra(k)`, into `out`.
+pub(crate) fn divergence(
+    team: &Team,
+    (w, h): (usize, usize),
+    sx: [&[f64]; 3],
+    sy: [&[f64]; 3],
+    extra: impl Fn(usize) -> [f64; 2] + Sync,
+    out: [&mut [f64]; 2],
+) {
+    for_rows(team, w, h, out, |rows, [fx, fy]| {
+        for b in rows.clone() {
+            for a in 0..w {
+                let k = b * w + a;
+                let right = |s: &[f64]| if a + 1 < w { s[k + 1] } else { 0.0 };
+                let up = |s: &[f64]| if b + 1 < h { s[k + w] } else { 0.0 };
+                let e = extra(k);
+                let local = k - rows.start * w;
+                fx[local] = right(sx[0]) - sx[0][k] + up(sy[1]) - sy[1][k] + e[0];
+                fy[local] = right(sx[1]) - sx[1][k] + up(sy[2]) - sy[2][k] + e[1];
+            }
+        }
+    });
+}

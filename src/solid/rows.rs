@@ -1,0 +1,120 @@
+//! Solid work shared among the run's team: a window's rows, or a list of band nodes,
+//! split into one contiguous share per member. Each member writes only its share of the
+//! outputs, handed to it as its own slices, so no two members touch the same memory.
+
+use crate::team::Team;
+use std::ops::Range;
+use std::sync::Mutex;
+
+/// `0..n` in `members` contiguous shares, as even as they can be.
+pub(crate) fn shares(n: usize, members: usize) -> Vec<Range<usize>> {
+    let members = members.max(1);
+    (0..members)
+        .map(|m| (m * n / members)..((m + 1) * n / members))
+        .collect()
+}
+
+/// Runs `job(rows, parts)` on every member for its share of the `h` rows of a window
+/// `w` wide; `parts[o]` is the member's part of output `o` (row-major, `w` per row),
+/// starting at row `rows.start`.
+pub(crate) fn for_rows<const N: usize>(
+    team: &Team,
+    w: usize,
+    h: usize,
+    outs: [&mut [f64]; N],
+    job: impl Fn(Range<usize>, [&mut [f64]; N]) + Sync,
+) {
+    let ranges = shares(h, team.members());
+    let mut split: Vec<Vec<&mut [f64]>> = ranges.iter().map(|_| Vec::with_capacity(N)).collect();
+    for out in outs {
+        let mut rest = &mut out[..w * h];
+        for (m, r) in ranges.iter().enumerate() {
+            let (mine, after) = rest.split_at_mut(r.len() * w);
+            split[m].push(mine);
+            rest = after;
+        }
+    }
+    let parts: Vec<Mutex<Option<[&mut [f64]; N]>>> = split
+        .into_iter()
+        .map(|v| Mutex::new(v.try_into().ok()))
+        .collect();
+    team.run(&|m| {
+        let mine = parts[m]
+            .lock()
+            .expect("a member's share is taken once")
+            .take();
+        if let Some(mine) = mine {
+            job(ranges[m].clone(), mine);
+        }
+    });
+}
+
+/// `f(0), …, f(n − 1)`, computed by the team in shares.
+pub(crate) fn map<T: Send + Clone>(
+    team: &Team,
+    n: usize,
+    fill: T,
+    f: impl Fn(usize) -> T + Sync,
+) -> Vec<T> {
+    let mut out = vec![fill; n];
+    if team.members() == 1 || n < 64 {
+        for (k, v) in out.iter_mut().enumerate() {
+            *v = f(k);
+        }
+        return out;
+    }
+    let ranges = shares(n, team.members());
+    let mut parts = Vec::with_capacity(ranges.len());
+    let mut rest = out.as_mut_slice();
+    for r in &ranges {
+        let (mine, after) = rest.split_at_mut(r.len());
+        parts.push(Mutex::new(Some(mine)));
+        rest = after;
+    }
+    team.run(&|m| {
+        if let Some(mine) = parts[m].lock().expect("taken once").take() {
+            for (v, k) in mine.iter_mut().zip(ranges[m].clone()) {
+                *v = f(k);
+            }
+        }
+    });
+    drop(parts);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shares_cover_every_index_once_in_order() {
+        for n in [0, 1, 7, 100] {
+            for members in 1..5 {
+                let s = shares(n, members);
+                assert_eq!(s.len(), members);
+                assert_eq!(s[0].start, 0);
+                assert_eq!(s[members - 1].end, n);
+                for pair in s.windows(2) {
+                    assert_eq!(pair[0].end, pair[1].start);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_row_is_written_by_its_member_at_its_place() {
+        let team = Team::new(1);
+        let (w, h) = (3, 5);
+        let mut out = vec![0.0; w * h];
+        for_rows(&team, w, h, [&mut out], |rows, [part]| {
+            for b in rows.clone() {
+                for a in 0..w {
+                    part[(b - rows.start) * w + a] = (b * w + a) as f64;
+                }
+            }
+        });
+        assert!(out.iter().enumerate().all(|(k, &v)| v == k as f64));
+        let squares = map(&team, 100, 0usize, |k| k * k);
+        assert!(squares.iter().enumerate().all(|(k, &v)| v == k * k));
+    }
+}
