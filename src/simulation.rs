@@ -106,6 +106,9 @@ pub struct Simulation {
     solids: Vec<Solid>,
     /// The driving force density, applied where there is no solid.
     driving: [f64; 2],
+    /// The grid nodes whose force the bodies set last step (everywhere else it is the
+    /// driving force); `None` until the force field has been filled whole.
+    forced: Option<Vec<usize>>,
     /// Why the run stopped, if it did.
     failure: Option<Error>,
     steps: u64,
@@ -162,6 +165,7 @@ impl Simulation {
                 Forcing::Uniform(f) => f,
                 Forcing::Field { .. } => [0.0, 0.0],
             },
+            forced: None,
             failure: None,
             steps: 0,
         };
@@ -205,6 +209,10 @@ impl Simulation {
             // step, plus the driving force where there is fluid, of which a body that
             // fills the whole domain leaves none.
             self.coefficients.uniform_force = None;
+            if let Forcing::Uniform(f) = forcing {
+                self.driving = *f;
+                self.forced = None;
+            }
             return;
         }
         let shape = self.lattice.shape();
@@ -233,6 +241,13 @@ impl Simulation {
             Forcing::Field { fx, fy } => {
                 check_field("force.x", fx, nodes, finite)?;
                 check_field("force.y", fy, nodes, finite)?;
+                if !self.solids.is_empty() {
+                    return Err(Error::out_of_range(
+                        "forcing",
+                        "a per-node field",
+                        "with bodies the driving force must be uniform (it is applied where there is fluid)",
+                    ));
+                }
             }
         }
         let before = self.coefficients.uniform_force;
@@ -388,18 +403,36 @@ impl Simulation {
         // The force is for the coming step, n = steps + 1 (SPEC §4: θ at t = n).
         let time = (self.steps + 1) as f64;
         let (rho, [fx, fy]) = self.lattice.density_and_force_mut();
-        if self.solids.iter().any(|s| matches!(s, Solid::Windowed(_))) {
-            fill_interior(fx, shape, |_| driving[0]);
-            fill_interior(fy, shape, |_| driving[1]);
-        }
+        // Back to the driving force where the bodies set it last step: O(their windows),
+        // not O(grid).
+        let mut forced = match self.forced.take() {
+            Some(mut nodes) => {
+                for &g in &nodes {
+                    fx[g] = driving[0];
+                    fy[g] = driving[1];
+                }
+                nodes.clear();
+                nodes
+            }
+            None => {
+                fill_interior(fx, shape, |_| driving[0]);
+                fill_interior(fy, shape, |_| driving[1]);
+                Vec::new()
+            }
+        };
         for solid in &mut self.solids {
             match solid {
                 Solid::Whole(s) => s.force(fx, fy),
-                Solid::Windowed(w) => {
-                    w.add_force(&domain, [&mut *fx, &mut *fy], driving, rho, time, team)?
-                }
+                Solid::Windowed(w) => w.add_force(
+                    &domain,
+                    [&mut *fx, &mut *fy],
+                    (driving, rho, time),
+                    team,
+                    &mut forced,
+                )?,
             }
         }
+        self.forced = Some(forced);
         Ok(())
     }
 

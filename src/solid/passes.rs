@@ -24,6 +24,38 @@ pub(crate) struct View<'a> {
     pub h: usize,
     pub d: [&'a [f64]; 2],
     pub layer: &'a [u8],
+    /// [`stencil_flags`] of `layer`.
+    pub flags: &'a [u8],
+}
+
+/// The node and the two either side of it along x and y have d: ENO2 needs no mask.
+const FULL: u8 = 1;
+/// The node's 3 × 3 block has d: every face stencil stored at it is complete.
+const INNER: u8 = 2;
+
+/// Per node, [`FULL`] and [`INNER`] from the layers of a `w × h` window.
+pub(crate) fn stencil_flags(layer: &[u8], (w, h): (usize, usize), flags: &mut Vec<u8>) {
+    flags.clear();
+    flags.resize(w * h, 0);
+    let has = |a: usize, b: usize| layer[b * w + a] != NO_LAYER;
+    for b in 1..h.saturating_sub(1) {
+        for a in 1..w.saturating_sub(1) {
+            if !has(a, b) {
+                continue;
+            }
+            let inner = (b - 1..=b + 1).all(|bb| (a - 1..=a + 1).all(|aa| has(aa, bb)));
+            let full = inner
+                && a >= 2
+                && b >= 2
+                && a + 2 < w
+                && b + 2 < h
+                && has(a - 2, b)
+                && has(a + 2, b)
+                && has(a, b - 2)
+                && has(a, b + 2);
+            flags[b * w + a] = (u8::from(inner) * INNER) | (u8::from(full) * FULL);
+        }
+    }
 }
 
 impl View<'_> {
@@ -34,29 +66,6 @@ impl View<'_> {
             && (a as usize) < self.w
             && (b as usize) < self.h
             && self.layer[b as usize * self.w + a as usize] != NO_LAYER
-    }
-
-    /// Whether node (a, b) and the four nodes either side of it along x and y have d.
-    #[inline]
-    fn full(&self, a: usize, b: usize) -> bool {
-        if a < 2 || b < 2 || a + 2 >= self.w || b + 2 >= self.h {
-            return false;
-        }
-        let k = b * self.w + a;
-        let w = self.w;
-        [
-            k - 2,
-            k - 1,
-            k,
-            k + 1,
-            k + 2,
-            k - 2 * w,
-            k - w,
-            k + w,
-            k + 2 * w,
-        ]
-        .iter()
-        .all(|&n| self.layer[n] != NO_LAYER)
     }
 
     /// The rate at a node whose stencil lacks some d: ENO2 where it can, first order
@@ -108,7 +117,7 @@ pub(crate) fn rates(team: &Team, view: View, ubar: [&[f64]; 2], out: [&mut [f64]
                 let k = b * w + a;
                 if view.layer[k] == NO_LAYER {
                     (rx[a], ry[a]) = (0.0, 0.0);
-                } else if !view.full(a, b) {
+                } else if view.flags[k] & FULL == 0 {
                     [rx[a], ry[a]] = view.masked_rate(a, b, ubar[0][k], ubar[1][k]);
                 }
             }
@@ -171,6 +180,7 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                     if weight == 0.0 {
                         continue;
                     }
+                    let complete = view.flags[k] & INNER != 0;
                     let block = |c: usize| -> Option<[[f64; 2]; 3]> {
                         let mut block = [[0.0; 2]; 3];
                         for (r, row) in block.iter_mut().enumerate() {
@@ -180,7 +190,7 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                                 } else {
                                     (ai - 1 + r as isize, bi - 1 + k2 as isize)
                                 };
-                                if !view.has(na, nb) {
+                                if !complete && !view.has(na, nb) {
                                     return None;
                                 }
                                 *v = view.d[c][nb as usize * w + na as usize];

@@ -11,7 +11,7 @@
 
 use super::band::{self, NO_LAYER};
 use super::coupling::FILTER;
-use super::passes::{FaceInputs, View, divergence, face_stress, rates};
+use super::passes::{FaceInputs, View, divergence, face_stress, rates, stencil_flags};
 use super::rows::for_rows;
 use super::{Body, BodyShape};
 use crate::boundary::{Boundaries, Side};
@@ -106,6 +106,7 @@ struct Work {
     sx: [Vec<f64>; 3],
     sy: [Vec<f64>; 3],
     force: [Vec<f64>; 2],
+    flags: Vec<u8>,
 }
 
 fn solid_error(index: usize, what: String) -> Error {
@@ -352,24 +353,36 @@ impl WindowedBody {
             v.resize(n, 0.0);
         }
         let ubar = [work.ubar[0].as_slice(), work.ubar[1].as_slice()];
-        let layer = &self.layer;
-        fn view<'a>(w: usize, h: usize, d: &'a [Vec<f64>; 2], layer: &'a [u8]) -> View<'a> {
+        stencil_flags(&self.layer, (w, h), &mut work.flags);
+        let (layer, flags) = (&self.layer, &work.flags);
+        fn view<'a>(
+            (w, h): (usize, usize),
+            d: &'a [Vec<f64>; 2],
+            layer: &'a [u8],
+            flags: &'a [u8],
+        ) -> View<'a> {
             View {
                 w,
                 h,
                 d: [&d[0], &d[1]],
                 layer,
+                flags,
             }
         }
         let [r1x, r1y] = &mut work.r1;
-        rates(team, view(w, h, &self.d, layer), ubar, [r1x, r1y]);
+        rates(team, view((w, h), &self.d, layer, flags), ubar, [r1x, r1y]);
         for c in 0..2 {
             for ((s, &d), &r) in work.star[c].iter_mut().zip(&self.d[c]).zip(&work.r1[c]) {
                 *s = d + r;
             }
         }
         let [r2x, r2y] = &mut work.r2;
-        rates(team, view(w, h, &work.star, layer), ubar, [r2x, r2y]);
+        rates(
+            team,
+            view((w, h), &work.star, layer, flags),
+            ubar,
+            [r2x, r2y],
+        );
         for c in 0..2 {
             for ((d, &r1), &r2) in self.d[c].iter_mut().zip(&work.r1[c]).zip(&work.r2[c]) {
                 *d += 0.5 * (r1 + r2);
@@ -413,11 +426,23 @@ impl WindowedBody {
                 self.origin[1] - RING + (k / rs[0]) as isize,
             )
         };
-        for k in 0..rs[0] * rs[1] {
-            let (i, j) = unwrapped(k);
-            if let Some((gi, gj)) = domain.node(i, j) {
+        // The grid column of each ring column, found once rather than per node.
+        let columns: Vec<Option<isize>> = (0..rs[0])
+            .map(|a| {
+                domain
+                    .node(self.origin[0] - RING + a as isize, 0)
+                    .map(|(i, _)| i)
+            })
+            .collect();
+        for b in 0..rs[1] {
+            let Some((_, gj)) = domain.node(0, self.origin[1] - RING + b as isize) else {
+                continue;
+            };
+            for (a, gi) in columns.iter().enumerate() {
+                let Some(gi) = *gi else { continue };
+                let (k, g) = (b * rs[0] + a, domain.shape.idx(gi, gj));
                 for c in 0..2 {
-                    let now = u[c][domain.shape.idx(gi, gj)];
+                    let now = u[c][g];
                     let before = if self.previous_u[c][k].is_nan() {
                         now
                     } else {
@@ -434,6 +459,10 @@ impl WindowedBody {
                 continue;
             }
             let n = domain.extent(axis);
+            let first = self.origin[axis] - RING;
+            if first >= 0 && first + rs[axis] as isize <= n {
+                continue;
+            }
             let b = domain.boundaries;
             let (low, high) = if axis == 0 {
                 (b.left, b.right)
@@ -484,13 +513,24 @@ impl WindowedBody {
             let tmp = &mut work.tmp;
             for b in 0..rs[1] {
                 let row = &ub[c][b * rs[0]..(b + 1) * rs[0]];
-                for a in 0..w {
-                    tmp[b * w + a] = (0..5).map(|o| FILTER[o] * row[a + o]).sum();
+                let into = &mut tmp[b * w..(b + 1) * w];
+                for (a, t) in into.iter_mut().enumerate() {
+                    let q = &row[a..a + 5];
+                    *t = FILTER[0] * q[0]
+                        + FILTER[1] * q[1]
+                        + FILTER[2] * q[2]
+                        + FILTER[3] * q[3]
+                        + FILTER[4] * q[4];
                 }
             }
             for b in 0..h {
-                for a in 0..w {
-                    out[b * w + a] = (0..5).map(|o| FILTER[o] * tmp[(b + o) * w + a]).sum();
+                let rows: [&[f64]; 5] = std::array::from_fn(|o| &tmp[(b + o) * w..(b + o + 1) * w]);
+                for (a, o) in out[b * w..(b + 1) * w].iter_mut().enumerate() {
+                    *o = FILTER[0] * rows[0][a]
+                        + FILTER[1] * rows[1][a]
+                        + FILTER[2] * rows[2][a]
+                        + FILTER[3] * rows[3][a]
+                        + FILTER[4] * rows[4][a];
                 }
             }
         }
@@ -599,19 +639,18 @@ impl WindowedBody {
     /// its divergence added to `f`, and the driving force `driving` removed where the
     /// body is (weighted by the node's H).
     /// `rho` is the density of the last step, `time` the step the force is for (the
-    /// anchor's θ is evaluated there).
+    /// anchor's θ is evaluated there); the grid nodes written are appended to `forced`.
     pub fn add_force(
         &mut self,
         domain: &Domain,
         f: [&mut [f64]; 2],
-        driving: [f64; 2],
-        rho: &[f64],
-        time: f64,
+        (driving, rho, time): ([f64; 2], &[f64], f64),
         team: &Team,
+        forced: &mut Vec<usize>,
     ) -> Result<()> {
         let [w, h] = self.size;
         let mut work = std::mem::take(&mut self.work);
-        self.face_stress(team, &mut work.sx, &mut work.sy)?;
+        self.face_stress(team, &mut work.sx, &mut work.sy, &mut work.flags)?;
         let this = &*self;
         let anchor = self.anchor.map(|a| (a, a.angle(time).sin_cos()));
         // Driving force removed where the body is, the anchor's pull: per node.
@@ -667,6 +706,7 @@ impl WindowedBody {
                     let g = domain.shape.idx(gi, gj);
                     fx[g] += work.force[0][k];
                     fy[g] += work.force[1][k];
+                    forced.push(g);
                 }
             }
         }
@@ -677,7 +717,7 @@ impl WindowedBody {
     /// The largest |Hσ| component over the faces.
     pub fn max_stress(&self) -> Result<f64> {
         let (mut sx, mut sy) = (Default::default(), Default::default());
-        self.face_stress(&Team::new(1), &mut sx, &mut sy)?;
+        self.face_stress(&Team::new(1), &mut sx, &mut sy, &mut Vec::new())?;
         Ok(sx
             .iter()
             .chain(&sy)
@@ -692,16 +732,19 @@ impl WindowedBody {
         team: &Team,
         sx: &mut [Vec<f64>; 3],
         sy: &mut [Vec<f64>; 3],
+        flags: &mut Vec<u8>,
     ) -> Result<()> {
         let [w, h] = self.size;
         for v in sx.iter_mut().chain(sy.iter_mut()) {
             v.resize(w * h, 0.0);
         }
+        stencil_flags(&self.layer, (w, h), flags);
         let view = View {
             w,
             h,
             d: [&self.d[0], &self.d[1]],
             layer: &self.layer,
+            flags,
         };
         let images = SPAN_IMAGES;
         let inputs = FaceInputs {

@@ -1,0 +1,24 @@
+//! A fixed number of steps of a coupled bench case, for profilers:
+//! `cargo run --release --example fsi_steps [sheet|cavity-disc] [STEPS] [THREADS]`.
+use lbrmt::Simulation;
+use lbrmt::bench::FsiCase;
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let case = match args.next().as_deref() {
+        Some("cavity-disc") => FsiCase::CavityDisc,
+        _ => FsiCase::Sheet,
+    };
+    let steps: u64 = args.next().map_or(200, |a| a.parse().expect("STEPS"));
+    let threads: usize = args.next().map_or(1, |a| a.parse().expect("THREADS"));
+    let mut sim = Simulation::new(case.config(true, threads, true)).expect("the case");
+    let start = std::time::Instant::now();
+    sim.try_run(steps).expect("the run");
+    let secs = start.elapsed().as_secs_f64();
+    println!(
+        "{}: {steps} steps on {threads} thread(s): {:.1} µs per step, {:.1} MLUPS",
+        case.name(),
+        1e6 * secs / steps as f64,
+        (sim.nx() * sim.ny()) as f64 * steps as f64 / secs / 1e6
+    );
+}
