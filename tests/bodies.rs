@@ -300,3 +300,38 @@ fn one_thread_and_two_give_the_same_bits_with_a_body() {
     }
     assert_eq!(bits(&b1.level_set), bits(&b2.level_set));
 }
+
+/// A driving force set after the start reaches the fluid, and only the fluid: the
+/// momentum gained per step is the force times Σ(1 − H) (the stress sums to zero).
+#[test]
+fn set_forcing_drives_the_fluid_around_a_body() {
+    let (nx, ny) = (48, 32);
+    let mut config = Config::new(nx, ny, 0.9);
+    let mut body = Body::whole_domain(1e-3, 3e-3);
+    body.shape = BodyShape::Disc {
+        center: [20.0, 16.0],
+        radius: 6.0,
+    };
+    config.bodies = vec![body];
+    let mut sim = Simulation::new(config).unwrap();
+    let f = 1e-6;
+    sim.set_forcing(&lbrmt::Forcing::Uniform([f, 0.0])).unwrap();
+    // The reported velocity of a step holds half its force, so the first step after
+    // the change gains F/2; from then on each gains F.
+    sim.run(1);
+    let (area, _) = sim.body_area_and_centroid(0).unwrap();
+    let before = sim.total_momentum();
+    sim.run(1);
+    let gained = sim.total_momentum()[0] - before[0];
+    let expected = f * ((nx * ny) as f64 - area);
+    assert!(
+        (gained / expected - 1.0).abs() < 1e-9,
+        "gained {gained:e}, expected {expected:e}"
+    );
+    let field = lbrmt::Forcing::Field {
+        fx: vec![0.0; nx * ny],
+        fy: vec![0.0; nx * ny],
+    };
+    let err = sim.set_forcing(&field).unwrap_err().to_string();
+    assert!(err.contains("forcing") && err.contains("uniform"), "{err}");
+}
