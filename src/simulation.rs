@@ -109,6 +109,10 @@ pub struct Simulation {
     /// The grid nodes whose force the bodies set last step (everywhere else it is the
     /// driving force); `None` until the force field has been filled whole.
     forced: Option<Vec<usize>>,
+    /// Per body, the material label its nodes take if it relaxes with a τ of its own.
+    solid_labels: Vec<Option<u8>>,
+    /// The grid nodes given a body's label last step, and the label they had before.
+    labelled: Vec<(usize, u8)>,
     /// Why the run stopped, if it did.
     failure: Option<Error>,
     steps: u64,
@@ -136,11 +140,24 @@ impl Simulation {
         let mut omega = vec![1.0 / config.tau];
         omega.extend(config.materials.iter().map(|tau| 1.0 / tau));
         let mut labels = config.labels.clone();
+        let mut solid_labels = Vec::with_capacity(config.bodies.len());
         for body in &config.bodies {
+            solid_labels.push(None);
             if let Some(tau) = body.tau {
-                // A whole-domain body: every node relaxes with the solid's τ.
                 omega.push(1.0 / tau);
-                labels = vec![(omega.len() - 1) as u8; config.nx * config.ny];
+                let label = (omega.len() - 1) as u8;
+                if body.shape == crate::solid::BodyShape::WholeDomain {
+                    // Every node relaxes with the solid's τ.
+                    labels = vec![label; config.nx * config.ny];
+                } else {
+                    // The nodes inside the body (φ < 0) do, relabelled every step.
+                    if let Some(last) = solid_labels.last_mut() {
+                        *last = Some(label);
+                    }
+                    if labels.is_empty() {
+                        labels = vec![0; config.nx * config.ny];
+                    }
+                }
             }
         }
         let threads = config
@@ -166,6 +183,8 @@ impl Simulation {
                 Forcing::Field { .. } => [0.0, 0.0],
             },
             forced: None,
+            solid_labels,
+            labelled: Vec::new(),
             failure: None,
             steps: 0,
         };
@@ -193,6 +212,7 @@ impl Simulation {
                 });
             }
             sim.solids = solids;
+            sim.relabel_solid_nodes();
             // F₀ from ξ₀ (SPEC §4 "Initial state"), before the initial collision.
             sim.coefficients.uniform_force = None;
             sim.solid_force(&Team::new(1))?;
@@ -391,7 +411,34 @@ impl Simulation {
                 Solid::Windowed(w) => w.advect(&domain, u, team)?,
             }
         }
+        self.relabel_solid_nodes();
         self.solid_force(team)
+    }
+
+    /// Gives the nodes inside each body with a τ of its own that body's label (and the
+    /// nodes it left their label back), so that they relax with its τ.
+    fn relabel_solid_nodes(&mut self) {
+        if self.solid_labels.iter().all(Option::is_none) {
+            return;
+        }
+        let domain = self.domain();
+        let labels = self.lattice.labels_mut();
+        for &(g, before) in self.labelled.iter().rev() {
+            labels[g] = before;
+        }
+        self.labelled.clear();
+        let mut inside = Vec::new();
+        for (solid, label) in self.solids.iter().zip(&self.solid_labels) {
+            if let (Solid::Windowed(w), Some(label)) = (solid, label) {
+                inside.clear();
+                w.solid_grid_nodes(&domain, &mut inside);
+                for &g in &inside {
+                    self.labelled.push((g, labels[g]));
+                    labels[g] = *label;
+                }
+            }
+        }
+        self.coefficients.uniform_omega = None;
     }
 
     /// The force of the coming LB step: the driving force where there is fluid plus

@@ -210,7 +210,7 @@ fn shaped_bodies_outside_the_domain_too_close_or_with_unsupported_options_are_re
 
     let mut config = Config::new(64, 32, 0.8);
     let mut b = disc(32.0, 16.0, 5.0);
-    b.tau = Some(1.0);
+    b.tau = Some(0.5);
     config.bodies = vec![b];
-    refused(config, &["bodies[0].tau = 1", "fluid's τ"]);
+    refused(config, &["bodies[0].tau = 0.5"]);
 }

@@ -64,8 +64,9 @@ pub struct Body {
     pub shape: BodyShape,
     /// Shear modulus G and bulk modulus κ, per unit density, in lattice units.
     pub material: Material,
-    /// Relaxation time of the solid's nodes; `None` uses the fluid's (SPEC erratum 1: the
-    /// thesis's τ_s = τ_f + ½ doubles the solid's viscosity at τ = 1).
+    /// Relaxation time of the solid's nodes (for a body with a shape, those with φ < 0,
+    /// relabelled every step); `None` uses the fluid's (SPEC erratum 1: the thesis's
+    /// τ_s = τ_f + ½ doubles the solid's viscosity at τ = 1).
     pub tau: Option<f64>,
     /// The displacement d = x − ξ at t = 0, row-major (`j * nx + i`), x and y
     /// components; `None` starts from ξ = x.
@@ -169,13 +170,6 @@ pub(crate) fn validate(bodies: &[Body], boundaries: &Boundaries, nodes: usize) -
             | BodyShape::Disc { .. }
             | BodyShape::Star { .. }
             | BodyShape::Polygon { .. } => {
-                if let Some(tau) = body.tau {
-                    return Err(Error::out_of_range(
-                        name("tau"),
-                        tau,
-                        "a body with a shape relaxes with the fluid's τ for now (leave it unset)",
-                    ));
-                }
                 if body.initial_displacement.is_some() {
                     return Err(Error::out_of_range(
                         name("initial_displacement"),

@@ -787,6 +787,17 @@ impl WindowedBody {
         }
     }
 
+    /// The lattice indices of the grid nodes inside the body (φ < 0), appended to `out`.
+    pub fn solid_grid_nodes(&self, domain: &Domain, out: &mut Vec<usize>) {
+        let w = self.size[0];
+        for k in (0..self.layer.len()).filter(|&k| self.layer[k] == 0 && self.owned(k)) {
+            let (a, b) = ((k % w) as isize, (k / w) as isize);
+            if let Some((i, j)) = domain.node(self.origin[0] + a, self.origin[1] + b) {
+                out.push(domain.shape.idx(i, j));
+            }
+        }
+    }
+
     /// The unwrapped positions of the nodes inside the body (φ < 0).
     pub fn solid_positions(&self) -> Vec<[f64; 2]> {
         (0..self.layer.len())
