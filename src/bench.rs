@@ -169,16 +169,34 @@ pub fn measure(
 ) -> Result<Measurement> {
     let mut sim = Simulation::new(bench_config(kernel, nx, ny, threads, timing.pin))?;
     let mlups = time_steps(&mut sim, timing);
-    let roofline_mlups = roofline_gbps * 1e9 / BYTES_PER_UPDATE / 1e6;
-    Ok(Measurement {
-        kernel: kernel.name(),
-        nx,
-        ny,
+    Ok(Measurement::new(
+        kernel.name(),
+        &sim,
         threads,
         mlups,
-        gbps: mlups * BYTES_PER_UPDATE / 1e3,
-        roofline_pct: 100.0 * mlups / roofline_mlups,
-    })
+        roofline_gbps,
+    ))
+}
+
+impl Measurement {
+    fn new(
+        kernel: String,
+        sim: &Simulation,
+        threads: usize,
+        mlups: f64,
+        roofline_gbps: f64,
+    ) -> Self {
+        let roofline_mlups = roofline_gbps * 1e9 / BYTES_PER_UPDATE / 1e6;
+        Measurement {
+            kernel,
+            nx: sim.nx(),
+            ny: sim.ny(),
+            threads,
+            mlups,
+            gbps: mlups * BYTES_PER_UPDATE / 1e3,
+            roofline_pct: 100.0 * mlups / roofline_mlups,
+        }
+    }
 }
 
 /// Parses `300x100,1024x1024` into sizes.
@@ -289,25 +307,17 @@ pub fn measure_fsi(
     roofline_gbps: f64,
     timing: Timing,
 ) -> Result<Measurement> {
-    let config = case.config(with_body, threads, timing.pin);
-    let (nx, ny) = (config.nx, config.ny);
-    let mut sim = Simulation::new(config)?;
+    let mut sim = Simulation::new(case.config(with_body, threads, timing.pin))?;
     sim.try_run(200)?;
     let mlups = time_steps(&mut sim, timing);
     // A body that failed during the timing would have made it meaningless.
     sim.try_run(0)?;
-    let roofline_mlups = roofline_gbps * 1e9 / BYTES_PER_UPDATE / 1e6;
-    Ok(Measurement {
-        kernel: format!(
-            "{}/{}",
-            if with_body { "fsi" } else { "fluid" },
-            case.name()
-        ),
-        nx,
-        ny,
+    let kind = if with_body { "fsi" } else { "fluid" };
+    Ok(Measurement::new(
+        format!("{kind}/{}", case.name()),
+        &sim,
         threads,
         mlups,
-        gbps: mlups * BYTES_PER_UPDATE / 1e3,
-        roofline_pct: 100.0 * mlups / roofline_mlups,
-    })
+        roofline_gbps,
+    ))
 }

@@ -1,4 +1,4 @@
-//! The `lbrmt` binary: `info`, `bench --json`, and the refusal of what is not there yet.
+//! The `lbrmt` binary: `info`, `bench --json`, `bench --fsi`, and the refusal of what is not there yet.
 
 use std::process::Command;
 
@@ -100,4 +100,51 @@ fn run_says_it_is_not_available_yet() {
     let out = lbrmt(&["run", "sheet"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not available yet"));
+}
+
+#[test]
+fn bench_fsi_adds_the_coupled_cases_beside_their_fluid() {
+    let dir = std::env::temp_dir().join(format!("lbrmt-cli-fsi-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("bench.json");
+    let out = lbrmt(&[
+        "bench",
+        "--sizes",
+        "40x24",
+        "--kernels",
+        "fused-f64x8/uniform",
+        "--threads",
+        "1",
+        "--min-time",
+        "0.02",
+        "--repeats",
+        "1",
+        "--fsi",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for (kernel, nx, ny) in [
+        ("fluid/sheet", 300, 100),
+        ("fsi/sheet", 300, 100),
+        ("fluid/cavity-disc", 200, 200),
+        ("fsi/cavity-disc", 200, 200),
+    ] {
+        let row = rows
+            .iter()
+            .find(|r| r["kernel"] == kernel)
+            .unwrap_or_else(|| panic!("no {kernel} row"));
+        assert_eq!(
+            (row["nx"].as_u64(), row["ny"].as_u64()),
+            (Some(nx), Some(ny))
+        );
+        assert!(row["mlups"].as_f64().unwrap() > 0.0);
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }
