@@ -19,15 +19,33 @@ const LAST_RADIUS: isize = 6;
 const MIN_DONORS: usize = 3;
 const MIN_RCOND: f64 = 1e-8;
 
-/// The donor weights 2^−(|Δi| + |Δj|), exact powers of two, up to the largest window.
-const WEIGHTS: [f64; 2 * LAST_RADIUS as usize + 1] = {
-    let mut w = [1.0; 2 * LAST_RADIUS as usize + 1];
-    let mut k = 1;
-    while k < w.len() {
-        w[k] = w[k - 1] / 2.0;
-        k += 1;
+const SIDE: usize = 2 * LAST_RADIUS as usize + 1;
+
+/// What a donor at (Δi, Δj) adds to the normal equations: its weight
+/// w = 2^−(|Δi| + |Δj|) (an exact power of two) times 1, Δi, Δj, Δi², Δi Δj, Δj², for
+/// every offset of the largest window, `MOMENTS[Δj + 6][Δi + 6]`.
+const MOMENTS: [[[f64; 6]; SIDE]; SIDE] = {
+    let mut table = [[[0.0; 6]; SIDE]; SIDE];
+    let mut b = 0;
+    while b < SIDE {
+        let mut a = 0;
+        while a < SIDE {
+            let (di, dj) = (a as f64 - LAST_RADIUS as f64, b as f64 - LAST_RADIUS as f64);
+            let mut w = 1.0;
+            let mut k = 0;
+            while k
+                < (a as isize - LAST_RADIUS).unsigned_abs()
+                    + (b as isize - LAST_RADIUS).unsigned_abs()
+            {
+                w /= 2.0;
+                k += 1;
+            }
+            table[b][a] = [w, w * di, w * dj, w * di * di, w * di * dj, w * dj * dj];
+            a += 1;
+        }
+        b += 1;
     }
-    w
+    table
 };
 
 /// A band node that no window up to the largest radius could fit.
@@ -42,7 +60,8 @@ pub struct Unfittable {
 }
 
 /// Assigns layers 0..=`layers` from `phi` on an `nx × ny` window (row-major) and
-/// extrapolates both components of `d` into layers 1..=`layers`. A layer's fits read only
+/// extrapolates both components of `d` into layers 1..=`layers`; `fronts[l − 1]` gets the
+/// nodes of layer l, in order. A layer's fits read only
 /// lower layers, so the team shares each layer's nodes.
 pub(crate) fn extrapolate(
     team: &Team,
@@ -51,6 +70,7 @@ pub(crate) fn extrapolate(
     layer: &mut [u8],
     (nx, ny): (usize, usize),
     layers: u8,
+    fronts: &mut Vec<Vec<usize>>,
 ) -> Result<(), Unfittable> {
     assert!(
         phi.len() == nx * ny && layer.len() == nx * ny,
@@ -65,8 +85,10 @@ pub(crate) fn extrapolate(
             front.push(k);
         }
     }
+    fronts.resize_with(usize::from(layers), Vec::new);
     for current in 1..=layers {
-        let mut next = Vec::new();
+        let mut next = std::mem::take(&mut fronts[usize::from(current) - 1]);
+        next.clear();
         for &k in &front {
             let (i, j) = (k % nx, k / nx);
             let neighbours = [
@@ -93,7 +115,13 @@ pub(crate) fn extrapolate(
         for (&k, value) in next.iter().zip(fits) {
             [dx[k], dy[k]] = value?;
         }
+        if current > 1 {
+            fronts[usize::from(current) - 2] = front;
+        }
         front = next;
+    }
+    if layers > 0 {
+        fronts[usize::from(layers) - 1] = front;
     }
     Ok(())
 }
@@ -107,36 +135,38 @@ fn fit(
     current: u8,
 ) -> Result<[f64; 2], Unfittable> {
     let mut donors = 0;
+    let (i, j) = (i as isize, j as isize);
     for r in FIRST_RADIUS..=LAST_RADIUS {
-        let mut m = [[0.0; 3]; 3];
+        // Σ w (1, Δi, Δj, Δi², Δi Δj, Δj²) and Σ w d (Δi, Δj, 1) per component.
+        let mut sums = [0.0; 6];
         let mut rhs = [[0.0; 3]; 2];
         donors = 0;
-        for dj in -r..=r {
-            for di in -r..=r {
-                let (si, sj) = (i as isize + di, j as isize + dj);
-                if si < 0 || sj < 0 || si >= nx as isize || sj >= ny as isize {
-                    continue;
-                }
-                let s = sj as usize * nx + si as usize;
+        for sj in (j - r).max(0)..=(j + r).min(ny as isize - 1) {
+            let moments = &MOMENTS[(sj - j + LAST_RADIUS) as usize];
+            let row = sj as usize * nx;
+            for si in (i - r).max(0)..=(i + r).min(nx as isize - 1) {
+                let s = row + si as usize;
                 if layer[s] >= current {
                     continue;
                 }
                 donors += 1;
-                let w = WEIGHTS[(di.abs() + dj.abs()) as usize];
-                let basis = [di as f64, dj as f64, 1.0];
-                for a in 0..3 {
-                    for b in 0..3 {
-                        m[a][b] += w * basis[a] * basis[b];
-                    }
-                    for c in 0..2 {
-                        rhs[c][a] += w * d[c][s] * basis[a];
-                    }
+                let m = &moments[(si - i + LAST_RADIUS) as usize];
+                for (t, v) in sums.iter_mut().zip(m) {
+                    *t += v;
+                }
+                for c in 0..2 {
+                    let v = d[c][s];
+                    rhs[c][0] += m[1] * v;
+                    rhs[c][1] += m[2] * v;
+                    rhs[c][2] += m[0] * v;
                 }
             }
         }
         if donors < MIN_DONORS {
             continue;
         }
+        let [w, wi, wj, wii, wij, wjj] = sums;
+        let m = [[wii, wij, wi], [wij, wjj, wj], [wi, wj, w]];
         if let Some(inv) = inverse(&m)
             && 1.0 / (norm1(&m) * norm1(&inv)) >= MIN_RCOND
         {
@@ -145,7 +175,7 @@ fn fit(
         }
     }
     Err(Unfittable {
-        node: (i, j),
+        node: (i as usize, j as usize),
         layer: current,
         donors,
     })
@@ -201,8 +231,16 @@ mod tests {
         }
         let mut layer = vec![0; n * n];
         let [a, b] = &mut d;
-        extrapolate(&Team::new(1), phi, [a, b], &mut layer, (n, n), layers)
-            .expect("a disc is fittable");
+        extrapolate(
+            &Team::new(1),
+            phi,
+            [a, b],
+            &mut layer,
+            (n, n),
+            layers,
+            &mut Vec::new(),
+        )
+        .expect("a disc is fittable");
         (layer, d)
     }
 
@@ -286,7 +324,16 @@ mod tests {
         let mut d = [vec![0.0; n * n], vec![0.0; n * n]];
         let mut layer = vec![0; n * n];
         let [a, b] = &mut d;
-        let err = extrapolate(&Team::new(1), &phi, [a, b], &mut layer, (n, n), 3).unwrap_err();
+        let err = extrapolate(
+            &Team::new(1),
+            &phi,
+            [a, b],
+            &mut layer,
+            (n, n),
+            3,
+            &mut Vec::new(),
+        )
+        .unwrap_err();
         assert_eq!(err.layer, 1);
         assert_eq!(err.donors, 1);
         assert!(
@@ -305,7 +352,16 @@ mod tests {
         let mut d = [vec![0.0; n * n], vec![0.0; n * n]];
         let mut layer = vec![0; n * n];
         let [a, b] = &mut d;
-        let err = extrapolate(&Team::new(1), &phi, [a, b], &mut layer, (n, n), 2).unwrap_err();
+        let err = extrapolate(
+            &Team::new(1),
+            &phi,
+            [a, b],
+            &mut layer,
+            (n, n),
+            2,
+            &mut Vec::new(),
+        )
+        .unwrap_err();
         assert_eq!(err.layer, 1);
         assert!(err.donors >= MIN_DONORS);
     }

@@ -37,23 +37,38 @@ const INNER: u8 = 2;
 pub(crate) fn stencil_flags(layer: &[u8], (w, h): (usize, usize), flags: &mut Vec<u8>) {
     flags.clear();
     flags.resize(w * h, 0);
-    let has = |a: usize, b: usize| layer[b * w + a] != NO_LAYER;
-    for b in 1..h.saturating_sub(1) {
-        for a in 1..w.saturating_sub(1) {
-            if !has(a, b) {
-                continue;
-            }
-            let inner = (b - 1..=b + 1).all(|bb| (a - 1..=a + 1).all(|aa| has(aa, bb)));
+    if w < 3 || h < 3 {
+        return;
+    }
+    // Per node: 1 if it has d, 2 if its x-neighbours at ±1 have, 4 if those at ±2 have.
+    let mut runs = vec![0u8; w * h];
+    for b in 0..h {
+        let row = &layer[b * w..(b + 1) * w];
+        let out = &mut runs[b * w..(b + 1) * w];
+        let has = |a: usize| u8::from(row[a] != NO_LAYER);
+        for a in 1..w - 1 {
+            let near = has(a - 1) & has(a + 1);
+            let far = if a >= 2 && a + 2 < w {
+                has(a - 2) & has(a + 2)
+            } else {
+                0
+            };
+            out[a] = has(a) | (near << 1) | (far << 2);
+        }
+    }
+    for b in 1..h - 1 {
+        for a in 1..w - 1 {
+            let k = b * w + a;
+            let (below, here, above) = (runs[k - w], runs[k], runs[k + w]);
+            // The 3 × 3 block: its three rows each have the node and both neighbours.
+            let inner = (below & here & above & 3) == 3;
             let full = inner
-                && a >= 2
                 && b >= 2
-                && a + 2 < w
                 && b + 2 < h
-                && has(a - 2, b)
-                && has(a + 2, b)
-                && has(a, b - 2)
-                && has(a, b + 2);
-            flags[b * w + a] = (u8::from(inner) * INNER) | (u8::from(full) * FULL);
+                && here & 4 != 0
+                && runs[k - 2 * w] & 1 != 0
+                && runs[k + 2 * w] & 1 != 0;
+            flags[k] = (u8::from(inner) * INNER) | (u8::from(full) * FULL);
         }
     }
 }

@@ -10,10 +10,14 @@
 
 use super::band::NO_LAYER;
 
-/// Rewrites φ on band layers 1..=`layers` of an `nx × ny` window (row-major) as the
-/// distance to the zero contour of the φ given.
-pub fn band_distance(phi: &mut [f64], layer: &[u8], (nx, ny): (usize, usize), layers: u8) {
-    let raw = phi.to_vec();
+/// Rewrites φ on the band's layers of an `nx × ny` window (row-major) as the distance
+/// to the zero contour of the φ given; `fronts[l − 1]` lists the nodes of layer l.
+pub fn band_distance(
+    phi: &mut [f64],
+    layer: &[u8],
+    (nx, ny): (usize, usize),
+    fronts: &[Vec<usize>],
+) {
     let has = |k: usize| layer[k] != NO_LAYER;
     let neighbours = |k: usize| {
         let (i, j) = (k % nx, k / nx);
@@ -24,35 +28,40 @@ pub fn band_distance(phi: &mut [f64], layer: &[u8], (nx, ny): (usize, usize), la
             (j + 1 < ny).then(|| k + nx),
         ]
     };
-    for k in 0..phi.len() {
-        if layer[k] != 1 {
-            continue;
-        }
-        let [left, right, down, up] = neighbours(k);
-        let slope = |a: Option<usize>, b: Option<usize>| match (
-            a.filter(|&n| has(n)),
-            b.filter(|&n| has(n)),
-        ) {
-            (Some(a), Some(b)) => 0.5 * (raw[b] - raw[a]),
-            (Some(a), None) => raw[k] - raw[a],
-            (None, Some(b)) => raw[b] - raw[k],
-            (None, None) => 0.0,
-        };
-        let norm = slope(left, right).hypot(slope(down, up));
-        // A slope above 1 is a compressed map: the raw value is a distance there already.
-        // A first-layer node is 4-adjacent to the body, so no farther than 1 from it.
-        let distance = if norm < 1.0 && norm > 0.0 {
-            raw[k] / norm
-        } else {
-            raw[k]
-        };
-        phi[k] = distance.clamp(0.0, 1.0);
+    let Some(first) = fronts.first() else {
+        return;
+    };
+    // The first layer from the raw slopes, all read before any is rewritten.
+    let seeds: Vec<f64> = first
+        .iter()
+        .map(|&k| {
+            let [left, right, down, up] = neighbours(k);
+            let slope = |a: Option<usize>, b: Option<usize>| match (
+                a.filter(|&n| has(n)),
+                b.filter(|&n| has(n)),
+            ) {
+                (Some(a), Some(b)) => 0.5 * (phi[b] - phi[a]),
+                (Some(a), None) => phi[k] - phi[a],
+                (None, Some(b)) => phi[b] - phi[k],
+                (None, None) => 0.0,
+            };
+            let norm = slope(left, right).hypot(slope(down, up));
+            // A slope above 1 is a compressed map: the raw value is a distance there
+            // already. A first-layer node is 4-adjacent to the body, so no farther than 1.
+            let distance = if norm < 1.0 && norm > 0.0 {
+                phi[k] / norm
+            } else {
+                phi[k]
+            };
+            distance.clamp(0.0, 1.0)
+        })
+        .collect();
+    for (&k, &v) in first.iter().zip(&seeds) {
+        phi[k] = v;
     }
-    for current in 2..=layers {
-        for k in 0..phi.len() {
-            if layer[k] != current {
-                continue;
-            }
+    for (l, front) in fronts.iter().enumerate().skip(1) {
+        let current = (l + 1) as u8;
+        for &k in front {
             let [left, right, down, up] = neighbours(k);
             let lower = |n: Option<usize>| {
                 n.filter(|&n| layer[n] >= 1 && layer[n] < current)
@@ -62,15 +71,14 @@ pub fn band_distance(phi: &mut [f64], layer: &[u8], (nx, ny): (usize, usize), la
                 (Some(p), Some(q)) => Some(p.min(q)),
                 (p, q) => p.or(q),
             };
-            let value = match (along(left, right), along(down, up)) {
+            phi[k] = match (along(left, right), along(down, up)) {
                 (Some(a), Some(b)) if (a - b).abs() < 1.0 => {
                     0.5 * (a + b + (2.0 - (a - b) * (a - b)).sqrt())
                 }
                 (Some(a), Some(b)) => a.min(b) + 1.0,
                 (Some(a), None) | (None, Some(a)) => a + 1.0,
-                (None, None) => phi[k],
+                (None, None) => f64::from(current),
             };
-            phi[k] = value;
         }
     }
 }
@@ -85,17 +93,12 @@ mod tests {
         let mut d = [vec![0.0; n * n], vec![0.0; n * n]];
         let mut layer = vec![0; n * n];
         let [a, b] = &mut d;
-        band::extrapolate(
-            &crate::team::Team::new(1),
-            phi,
-            [a, b],
-            &mut layer,
-            (n, n),
-            layers,
-        )
-        .expect("fittable");
+        let mut fronts = Vec::new();
+        let team = crate::team::Team::new(1);
+        band::extrapolate(&team, phi, [a, b], &mut layer, (n, n), layers, &mut fronts)
+            .expect("fittable");
         let mut out = phi.to_vec();
-        band_distance(&mut out, &layer, (n, n), layers);
+        band_distance(&mut out, &layer, (n, n), &fronts);
         (layer, out)
     }
 

@@ -107,6 +107,8 @@ struct Work {
     sy: [Vec<f64>; 3],
     force: [Vec<f64>; 2],
     flags: Vec<u8>,
+    /// The band's nodes, layer by layer.
+    fronts: Vec<Vec<usize>>,
 }
 
 fn solid_error(index: usize, what: String) -> Error {
@@ -291,7 +293,7 @@ impl WindowedBody {
         }
         let [dx, dy] = &mut self.d;
         let (dx, dy) = (dx.as_mut_slice(), dy.as_mut_slice());
-        band::extrapolate(team, &self.phi, [dx, dy], &mut self.layer, (self.size[0], self.size[1]), self.layers).map_err(|e| {
+        band::extrapolate(team, &self.phi, [dx, dy], &mut self.layer, (self.size[0], self.size[1]), self.layers, &mut self.work.fronts).map_err(|e| {
             let (i, j) = (self.origin[0] + e.node.0 as isize, self.origin[1] + e.node.1 as isize);
             solid_error(
                 self.index,
@@ -316,7 +318,7 @@ impl WindowedBody {
             &mut self.phi,
             &self.layer,
             (self.size[0], self.size[1]),
-            self.layers,
+            &self.work.fronts,
         );
         self.refresh_images();
         for k in 0..self.phi.len() {
