@@ -23,17 +23,26 @@ struct Balance {
     steps: u64,
 }
 
-/// The slab y ∈ [3/8, 5/8] ny across an 8-wide periodic channel, started with the
-/// fluid at its Couette profile beside a slab at rest, run until the core's strain is
-/// steady.
-fn slab(ny: usize) -> Balance {
+/// The slab y ∈ [3/8, 5/8] ny across an 8-wide periodic channel between walls at −U
+/// and +U, or with `on_wall` the slab y ∈ [0, 3/8] ny resting on a wall at rest below
+/// fluid sheared by a wall at +U; started with the fluid at its Couette profile beside
+/// a slab at rest, run until the core's strain is steady.
+fn slab(ny: usize, on_wall: bool) -> Balance {
     let nx = 8;
-    let (bottom, top) = (3.0 * ny as f64 / 8.0, 5.0 * ny as f64 / 8.0);
+    let (bottom, top) = if on_wall {
+        (0.0, 3.0 * ny as f64 / 8.0)
+    } else {
+        (3.0 * ny as f64 / 8.0, 5.0 * ny as f64 / 8.0)
+    };
     let mut config = Config::new(nx, ny, TAU);
     config.boundaries = Boundaries {
         left: Side::Periodic,
         right: Side::Periodic,
-        bottom: Side::MovingWall { speed: -U },
+        bottom: if on_wall {
+            Side::Wall
+        } else {
+            Side::MovingWall { speed: -U }
+        },
         top: Side::MovingWall { speed: U },
     };
     let couette = |y: f64| {
@@ -54,7 +63,7 @@ fn slab(ny: usize) -> Balance {
     };
     let mut body = Body::whole_domain(G, 3.0 * G);
     body.shape = BodyShape::Rectangle {
-        center: [nx as f64 / 2.0, ny as f64 / 2.0],
+        center: [nx as f64 / 2.0, 0.5 * (bottom + top)],
         width: nx as f64,
         height: top - bottom,
     };
@@ -106,8 +115,12 @@ fn measure(sim: &Simulation, nx: usize, ny: usize) -> Measured {
             j as f64 + 0.5 + a / (a - b)
         })
         .collect();
-    assert_eq!(crossings.len(), 2, "two surfaces: {crossings:?}");
-    let gap = 0.5 * (crossings[0] + (ny as f64 - crossings[1]));
+    // Two surfaces, or one above a slab resting on the bottom wall.
+    let (gap, thickness) = match crossings[..] {
+        [low, high] => (0.5 * (low + (ny as f64 - high)), high - low),
+        [surface] => (ny as f64 - surface, surface),
+        _ => panic!("one or two surfaces: {crossings:?}"),
+    };
     let core = BLUR_HALF_WIDTH + 1.0;
     let mut strains = Vec::new();
     // The slab's speed is the core's mean: uₓ also carries the grid-scale mode
@@ -123,7 +136,6 @@ fn measure(sim: &Simulation, nx: usize, ny: usize) -> Measured {
         }
     }
     let core_speed = (speed / strains.len() as f64).abs() / U;
-    let thickness = crossings[1] - crossings[0];
     assert!(strains.len() >= nx * (thickness - 2.0 * core - 4.0) as usize);
     let strain = strains.iter().sum::<f64>() / strains.len() as f64;
     let spread = strains
@@ -156,7 +168,7 @@ fn report(ny: usize, b: &Balance) -> f64 {
 /// gap) closer. Both together take about 10 s in release mode.
 #[test]
 fn a_sheared_slab_carries_the_fluids_stress_in_its_core() {
-    let coarse = slab(128);
+    let coarse = slab(128, false);
     let error = report(128, &coarse);
     assert!(error < 0.03, "γ off by {:.2} %", 100.0 * error);
     assert!(
@@ -169,6 +181,28 @@ fn a_sheared_slab_carries_the_fluids_stress_in_its_core() {
         "the slab is not at rest: {}",
         coarse.core_speed
     );
-    let fine = report(256, &slab(256));
+    let fine = report(256, &slab(256, false));
     assert!(fine < error, "{fine} at ny = 256 is not below {error}");
+}
+
+/// A body may touch a wall (SPEC §4): the band stops there, the wall's faces carry no
+/// solid stress and the tangential differences beside it are one-sided. A slab resting
+/// on a wall at rest, under fluid sheared by a wall at +U, carries the same stress. The
+/// wall holds it only through bounce-back, which passes viscous stress alone, so the
+/// slab slides along it, slowly (measured 1e-3 U), with its strain unchanged.
+#[test]
+fn a_slab_resting_on_a_wall_carries_the_fluids_stress() {
+    let b = slab(64, true);
+    let error = report(64, &b);
+    assert!(error < 0.03, "γ off by {:.2} %", 100.0 * error);
+    assert!(
+        b.spread < 0.05,
+        "the core's strain is not uniform: {}",
+        b.spread
+    );
+    assert!(
+        b.core_speed < 0.01,
+        "the slab slides fast: {} U",
+        b.core_speed
+    );
 }

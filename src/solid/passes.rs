@@ -147,6 +147,8 @@ pub(crate) struct FaceInputs<'a, S: Fn(isize, isize) -> bool + Sync> {
     pub material: Material,
     /// Faces stored at these nodes are not needed (images of a spanned axis).
     pub skip: S,
+    /// Which of the window's edges (left, right, bottom, top) lie on a domain wall.
+    pub walls: [bool; 4],
 }
 
 /// Hσ at the x-faces (a − ½, b) and y-faces (a, b − ½), stored at (a, b), at every face
@@ -196,8 +198,20 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                         continue;
                     }
                     let complete = view.flags[k] & INNER != 0;
+                    // Rows r = 0, 1, 2 of a block are tangential offsets −1, 0, 1. A row
+                    // beyond a wall (no d in the halo, SPEC §4) is extrapolated linearly
+                    // from the two inside, which makes the tangential difference there
+                    // one-sided.
+                    let beyond_wall = |na: isize, nb: isize| {
+                        if x_face {
+                            (nb < 0 && inputs.walls[2]) || (nb >= h as isize && inputs.walls[3])
+                        } else {
+                            (na < 0 && inputs.walls[0]) || (na >= w as isize && inputs.walls[1])
+                        }
+                    };
                     let block = |c: usize| -> Option<[[f64; 2]; 3]> {
                         let mut block = [[0.0; 2]; 3];
+                        let mut walled = None;
                         for (r, row) in block.iter_mut().enumerate() {
                             for (k2, v) in row.iter_mut().enumerate() {
                                 let (na, nb) = if x_face {
@@ -206,9 +220,18 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                                     (ai - 1 + r as isize, bi - 1 + k2 as isize)
                                 };
                                 if !complete && !view.has(na, nb) {
+                                    if r != 1 && beyond_wall(na, nb) {
+                                        walled = Some(r);
+                                        continue;
+                                    }
                                     return None;
                                 }
                                 *v = view.d[c][nb as usize * w + na as usize];
+                            }
+                        }
+                        if let Some(r) = walled {
+                            for k2 in 0..2 {
+                                block[r][k2] = 2.0 * block[1][k2] - block[2 - r][k2];
                             }
                         }
                         Some(block)

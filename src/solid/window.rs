@@ -82,6 +82,8 @@ pub(crate) struct WindowedBody {
     /// The periodic axes the body spans (a slab across a channel): the window covers
     /// the period and its images, never moves along them, and φ₀ ignores them.
     span: [bool; 2],
+    /// Which of the window's edges (left, right, bottom, top) lie on a domain wall.
+    at_wall: [bool; 4],
     /// Unwrapped index of the window's first node, and the window's size.
     origin: [isize; 2],
     size: [usize; 2],
@@ -172,6 +174,7 @@ impl WindowedBody {
             filter: body.filter_velocity,
             anchor: body.anchor,
             span,
+            at_wall: [false; 4],
             origin,
             size,
             d: [vec![0.0; nodes], vec![0.0; nodes]],
@@ -180,6 +183,7 @@ impl WindowedBody {
             previous_u: [Vec::new(), Vec::new()],
             work: Work::default(),
         };
+        w.find_walls(domain);
         for k in 0..nodes {
             w.phi[k] = w.level(k);
             w.layer[k] = if w.phi[k] < 0.0 { 0 } else { NO_LAYER };
@@ -585,6 +589,16 @@ impl WindowedBody {
         }
         if moved {
             self.reframe(origin, size);
+            self.find_walls(domain);
+        }
+    }
+
+    fn find_walls(&mut self, domain: &Domain) {
+        for axis in 0..2 {
+            let walled = !domain.periodic(axis);
+            let end = self.origin[axis] + self.size[axis] as isize;
+            self.at_wall[2 * axis] = walled && self.origin[axis] == 0;
+            self.at_wall[2 * axis + 1] = walled && end == domain.extent(axis);
         }
     }
 
@@ -755,6 +769,7 @@ impl WindowedBody {
             material: self.material,
             // The force of the body's own nodes needs faces up to one past the period;
             // images farther out would only repeat them.
+            walls: self.at_wall,
             skip: |a: isize, b: isize| {
                 let beyond = |v: isize, axis: usize| {
                     self.span[axis] && (v < images || v > self.size[axis] as isize - images)
@@ -769,7 +784,7 @@ impl WindowedBody {
             solid_error(
                 self.index,
                 format!(
-                    "the face at node ({i}, {j}) carries stress but its stencil leaves the band: widen it (band_layers), or the body touches a wall, which is not supported yet"
+                    "the face at node ({i}, {j}) carries stress but its stencil leaves the band: widen it (band_layers)"
                 ),
             )
         })
