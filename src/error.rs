@@ -26,6 +26,17 @@ pub enum Error {
         /// Why they cannot go together.
         why: String,
     },
+    /// A case file could not be read: the parser's message, with the key and line.
+    #[error("case file: {0}")]
+    CaseFile(String),
+    /// An output could not be written.
+    #[error("{path}: {what}")]
+    Output {
+        /// The file or directory.
+        path: String,
+        /// What went wrong.
+        what: String,
+    },
     /// The worker threads could not be started.
     #[error("{0}")]
     Threads(String),

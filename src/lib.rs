@@ -25,11 +25,14 @@ pub mod convergence;
 pub mod error;
 pub mod info;
 pub mod lattice;
+pub mod output;
+pub mod scenario;
 pub mod simulation;
 pub mod solid;
 mod step;
 pub mod team;
 pub mod tiles;
+pub mod units;
 
 /// The README's examples are compiled and run as doctests.
 #[cfg(doctest)]

@@ -1,5 +1,7 @@
 //! The `lbrmt` command line.
 
+mod run_command;
+
 use clap::{Parser, Subcommand};
 use lbrmt::Variant;
 use lbrmt::bench::{self, Timing};
@@ -57,10 +59,37 @@ enum Command {
     },
     /// Measure the stability envelope of the coupled step (the sweep of SPEC §7).
     Stability,
-    /// Run a case (not available yet: see the README's status section).
+    /// Run a case: a preset (see `lbrmt cases`) or a TOML case file.
     Run {
         /// A preset name or a TOML case file.
         case: String,
+        /// Steps to run (default: the case's).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Output directory (default: runs/<case>-<timestamp>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Overwrite the output directory if it exists.
+        #[arg(long)]
+        force: bool,
+        /// Worker threads (default: all cores the grid can keep busy).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// A kernel variant by name (see `lbrmt info`).
+        #[arg(long)]
+        kernel: Option<String>,
+        /// Write outputs every this many steps (default: the case's, 500 for most).
+        #[arg(long)]
+        every: Option<u64>,
+        /// Override a case field, e.g. --set fluid.tau=0.9 --set bodies.0.shear_modulus=0.2.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// List the presets, or print one as a TOML case file to copy and edit.
+    Cases {
+        /// The preset to print.
+        #[arg(long)]
+        show: Option<String>,
     },
 }
 
@@ -113,10 +142,42 @@ fn main() -> ExitCode {
             study: Study::ShearWave { grids, drift, out },
         } => run_shear_wave(&grids, drift, &out),
         Command::Stability => run_stability(),
-        Command::Run { case } => Err(format!(
-            "`lbrmt run {case}` is not available yet: cases, solids and outputs are still being built \
-             (see the README's status section)"
-        )),
+        Command::Run {
+            case,
+            steps,
+            out,
+            force,
+            threads,
+            kernel,
+            every,
+            set,
+        } => run_command::run(run_command::RunArgs {
+            case,
+            steps,
+            out,
+            force,
+            threads,
+            kernel,
+            every,
+            set,
+        })
+        .map(|_| ()),
+        Command::Cases { show: None } => {
+            for name in lbrmt::scenario::PRESETS {
+                let case = lbrmt::scenario::preset(name).expect("presets build");
+                let [w, h] = case.domain.size;
+                println!(
+                    "{name:<14} {w} × {h} m, {} steps, {} bod{}",
+                    case.run.steps,
+                    case.bodies.len(),
+                    if case.bodies.len() == 1 { "y" } else { "ies" }
+                );
+            }
+            Ok(())
+        }
+        Command::Cases { show: Some(name) } => lbrmt::scenario::preset(&name)
+            .map(|c| print!("{}", c.to_toml()))
+            .map_err(|e| e.to_string()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

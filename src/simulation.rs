@@ -491,6 +491,16 @@ impl Simulation {
         }
     }
 
+    /// The domain's boundaries.
+    pub fn boundaries(&self) -> Boundaries {
+        self.boundaries
+    }
+
+    /// The number of bodies.
+    pub fn body_count(&self) -> usize {
+        self.solids.len()
+    }
+
     /// The displacement d = x − ξ and level set φ of body `k` on the grid (row-major,
     /// `j * nx + i`), NaN where the body has no d (beyond its band); `None` for a body
     /// that fills the domain (see [`Simulation::displacement`]) or does not exist.

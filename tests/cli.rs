@@ -1,4 +1,4 @@
-//! The `lbrmt` binary: `info`, `bench --json`, `bench --fsi`, and the refusal of what is not there yet.
+//! The `lbrmt` binary: `info`, `bench --json`, `bench --fsi`, and refusals with exit code 2.
 
 use std::process::Command;
 
@@ -96,10 +96,17 @@ fn bench_refuses_unknown_kernels_and_bad_sizes_with_exit_code_2() {
 }
 
 #[test]
-fn run_says_it_is_not_available_yet() {
-    let out = lbrmt(&["run", "sheet"]);
+fn run_refuses_an_unknown_case_and_a_bad_file_with_exit_code_2() {
+    let out = lbrmt(&["run", "shet"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("not available yet"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("case = shet") && err.contains("sheet"),
+        "{err}"
+    );
+    let out = lbrmt(&["run", "no/such/case.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/case.toml"));
 }
 
 #[test]

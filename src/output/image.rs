@@ -1,0 +1,243 @@
+//! PNG snapshots like the thesis's figures: a field in colour (diverging and symmetric
+//! for vorticity, sequential for speed and density), the bodies' outlines (φ = 0), the
+//! deformed reference-map grid drawn over the solid, and a colour bar with its range and
+//! unit.
+
+use std::io;
+use std::path::Path;
+
+/// A colour map: stops evenly spaced over [0, 1], interpolated linearly.
+#[derive(Clone, Copy, Debug)]
+pub enum Colormap {
+    /// Blue – white – red, for signed fields on a symmetric range.
+    Diverging,
+    /// Dark blue – green – yellow (viridis-like), for magnitudes.
+    Sequential,
+}
+
+impl Colormap {
+    fn stops(self) -> &'static [[f64; 3]] {
+        match self {
+            Colormap::Diverging => &[
+                [0.23, 0.30, 0.75],
+                [0.55, 0.69, 1.00],
+                [0.97, 0.97, 0.97],
+                [0.96, 0.60, 0.48],
+                [0.71, 0.02, 0.15],
+            ],
+            Colormap::Sequential => &[
+                [0.27, 0.00, 0.33],
+                [0.23, 0.32, 0.55],
+                [0.13, 0.57, 0.55],
+                [0.37, 0.79, 0.38],
+                [0.99, 0.91, 0.14],
+            ],
+        }
+    }
+
+    /// The colour at `t` in [0, 1] (clamped).
+    pub fn at(self, t: f64) -> [u8; 3] {
+        let stops = self.stops();
+        let t = if t.is_finite() {
+            t.clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
+        let x = t * (stops.len() - 1) as f64;
+        let k = (x.floor() as usize).min(stops.len() - 2);
+        let f = x - k as f64;
+        std::array::from_fn(|c| {
+            ((stops[k][c] * (1.0 - f) + stops[k + 1][c] * f) * 255.0).round() as u8
+        })
+    }
+}
+
+/// A field to draw, `nx × ny` values row by row from the bottom.
+pub struct Picture<'a> {
+    /// The field.
+    pub values: &'a [f64],
+    /// Nodes along x and y.
+    pub n: [usize; 2],
+    /// The range mapped to the colour map's ends.
+    pub range: [f64; 2],
+    /// The colour map.
+    pub colormap: Colormap,
+    /// The colour bar's caption, e.g. `vorticity 1/s`.
+    pub caption: &'a str,
+    /// Level sets of the bodies (NaN where a body has none): outlines at φ = 0.
+    pub level_sets: &'a [Vec<f64>],
+    /// Reference positions ξ (x and y, m) per body, NaN outside: grid lines drawn where
+    /// a component crosses a multiple of `grid_spacing` inside the body.
+    pub reference_maps: &'a [[Vec<f64>; 2]],
+    /// Spacing of the reference-map grid lines, m.
+    pub grid_spacing: f64,
+}
+
+const BAR_WIDTH: usize = 16;
+const MARGIN: usize = 8;
+const LABEL_WIDTH: usize = 130;
+
+/// The image's size in pixels for a field of `n` nodes drawn at `scale` pixels per node.
+pub fn image_size(n: [usize; 2], scale: usize) -> [usize; 2] {
+    let plot = [n[0] * scale, n[1] * scale];
+    [
+        plot[0] + MARGIN * 3 + BAR_WIDTH + LABEL_WIDTH,
+        plot[1].max(80) + 2 * MARGIN,
+    ]
+}
+
+/// Pixels per node: the field drawn about 900 pixels wide, at least 1.
+pub fn default_scale(n: [usize; 2]) -> usize {
+    (900 / n[0].max(1))
+        .clamp(1, 8)
+        .min((900 / n[1].max(1)).max(1))
+}
+
+/// Draws `picture` at `scale` pixels per node and writes it as an RGB PNG to `path`.
+pub fn write_png(path: &Path, picture: &Picture, scale: usize) -> io::Result<()> {
+    let [nx, ny] = picture.n;
+    let [width, height] = image_size(picture.n, scale);
+    let mut rgb = vec![255u8; width * height * 3];
+    let mut put = |x: usize, y: usize, c: [u8; 3]| {
+        if x < width && y < height {
+            rgb[(y * width + x) * 3..(y * width + x) * 3 + 3].copy_from_slice(&c);
+        }
+    };
+    let [lo, hi] = picture.range;
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    // Row j of nodes is drawn upside down: y grows upwards in the domain.
+    let top = MARGIN;
+    let pixel_of = |i: usize, j: usize| (MARGIN + i * scale, top + (ny - 1 - j) * scale);
+    let outline = |k: usize, other: usize, set: &Vec<f64>| {
+        let (a, b) = (set[k], set[other]);
+        a.is_finite() && b.is_finite() && (a < 0.0) != (b < 0.0)
+    };
+    let crosses = |k: usize, other: usize, xi: &[Vec<f64>; 2], set: &Vec<f64>| {
+        if !(set[k] < 0.0 && set[other] < 0.0) {
+            return false;
+        }
+        (0..2).any(|c| {
+            let (a, b) = (
+                xi[c][k] / picture.grid_spacing,
+                xi[c][other] / picture.grid_spacing,
+            );
+            a.is_finite() && b.is_finite() && a.floor() != b.floor()
+        })
+    };
+    for j in 0..ny {
+        for i in 0..nx {
+            let k = j * nx + i;
+            let mut colour = picture.colormap.at((picture.values[k] - lo) / span);
+            let right = (i + 1 < nx).then(|| k + 1);
+            let up = (j + 1 < ny).then(|| k + nx);
+            for (set, xi) in picture.level_sets.iter().zip(picture.reference_maps) {
+                let on = |f: &dyn Fn(usize) -> bool| right.is_some_and(f) || up.is_some_and(f);
+                if on(&|o| crosses(k, o, xi, set)) {
+                    colour = [60, 60, 60];
+                }
+                if on(&|o| outline(k, o, set)) {
+                    colour = [0, 0, 0];
+                }
+            }
+            let (px, py) = pixel_of(i, j);
+            for dy in 0..scale {
+                for dx in 0..scale {
+                    put(px + dx, py + dy, colour);
+                }
+            }
+        }
+    }
+    // The colour bar, top = hi, with its range and caption.
+    let bar_x = MARGIN * 2 + nx * scale;
+    let bar_h = (ny * scale).max(80);
+    for y in 0..bar_h {
+        let c = picture
+            .colormap
+            .at(1.0 - y as f64 / (bar_h - 1).max(1) as f64);
+        for x in 0..BAR_WIDTH {
+            put(bar_x + x, top + y, c);
+        }
+    }
+    let label_x = bar_x + BAR_WIDTH + 4;
+    text(&mut put, label_x, top, &format!("{hi:.3e}"));
+    text(
+        &mut put,
+        label_x,
+        top + bar_h - 5 * TEXT_SCALE,
+        &format!("{lo:.3e}"),
+    );
+    text(
+        &mut put,
+        label_x,
+        top + bar_h / 2 - 3 * TEXT_SCALE,
+        picture.caption,
+    );
+    let file = std::fs::File::create(path)?;
+    let mut encoder = png::Encoder::new(io::BufWriter::new(file), width as u32, height as u32);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().map_err(io::Error::other)?;
+    writer.write_image_data(&rgb).map_err(io::Error::other)?;
+    writer.finish().map_err(io::Error::other)
+}
+
+/// A 3 × 5 pixel font for the labels: rows top to bottom, `#` set.
+fn glyph(c: char) -> Option<[&'static str; 5]> {
+    Some(match c {
+        '0' => ["###", "#.#", "#.#", "#.#", "###"],
+        '1' => [".#.", "##.", ".#.", ".#.", "###"],
+        '2' => ["###", "..#", "###", "#..", "###"],
+        '3' => ["###", "..#", ".##", "..#", "###"],
+        '4' => ["#.#", "#.#", "###", "..#", "..#"],
+        '5' => ["###", "#..", "###", "..#", "###"],
+        '6' => ["###", "#..", "###", "#.#", "###"],
+        '7' => ["###", "..#", "..#", ".#.", ".#."],
+        '8' => ["###", "#.#", "###", "#.#", "###"],
+        '9' => ["###", "#.#", "###", "..#", "###"],
+        '.' => ["...", "...", "...", "...", ".#."],
+        '-' => ["...", "...", "###", "...", "..."],
+        '+' => ["...", ".#.", "###", ".#.", "..."],
+        '/' => ["..#", "..#", ".#.", "#..", "#.."],
+        'a' => ["...", "##.", "..#", "###", "###"],
+        'c' => ["...", "###", "#..", "#..", "###"],
+        'd' => ["..#", "..#", "###", "#.#", "###"],
+        'e' => ["...", ".##", "###", "#..", ".##"],
+        'g' => ["###", "#.#", "###", "..#", "##."],
+        'i' => [".#.", "...", ".#.", ".#.", ".#."],
+        'k' => ["#..", "#.#", "##.", "#.#", "#.#"],
+        'm' => ["...", "###", "###", "#.#", "#.#"],
+        'n' => ["...", "##.", "#.#", "#.#", "#.#"],
+        'o' => ["...", "###", "#.#", "#.#", "###"],
+        'p' => ["###", "#.#", "###", "#..", "#.."],
+        'r' => ["...", "###", "#..", "#..", "#.."],
+        's' => ["###", "#..", "###", "..#", "###"],
+        't' => [".#.", "###", ".#.", ".#.", ".##"],
+        'v' => ["...", "#.#", "#.#", "#.#", ".#."],
+        'y' => ["#.#", "#.#", "###", "..#", "###"],
+        ' ' => ["...", "...", "...", "...", "..."],
+        _ => return None,
+    })
+}
+
+/// Font pixels per glyph pixel.
+const TEXT_SCALE: usize = 2;
+
+fn text(put: &mut impl FnMut(usize, usize, [u8; 3]), x: usize, y: usize, s: &str) {
+    for (n, c) in s.chars().enumerate() {
+        let Some(rows) = glyph(c).or_else(|| glyph(c.to_ascii_lowercase())) else {
+            continue;
+        };
+        for (r, row) in rows.iter().enumerate() {
+            for (col, b) in row.bytes().enumerate() {
+                if b == b'#' {
+                    for dy in 0..TEXT_SCALE {
+                        for dx in 0..TEXT_SCALE {
+                            let px = x + (n * 4 + col) * TEXT_SCALE + dx;
+                            put(px, y + r * TEXT_SCALE + dy, [0, 0, 0]);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,365 @@
+//! What a run writes, in SI units: `.vti` frames and their `.pvd` series, PNG snapshots,
+//! `diagnostics.csv`, `case.toml` and `summary.json`, in a run directory that is never
+//! overwritten without `force`.
+
+pub mod image;
+pub mod vtk;
+
+use crate::error::{Error, Result};
+use crate::simulation::Simulation;
+use crate::units::Units;
+use image::{Colormap, Picture};
+use lbrmt_kernels::d2q9::CS2;
+use lbrmt_kernels::stress::{BLUR_HALF_WIDTH, smoothed_heaviside};
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// A frame's fields on the grid, in SI units, row by row from (0, 0).
+pub struct Fields {
+    /// Nodes along x and y.
+    pub n: [usize; 2],
+    /// Density, kg/m³.
+    pub density: Vec<f64>,
+    /// Velocity, m/s, x and y interleaved.
+    pub velocity: Vec<f64>,
+    /// Speed, m/s.
+    pub speed: Vec<f64>,
+    /// Vorticity ∂v/∂x − ∂u/∂y, 1/s.
+    pub vorticity: Vec<f64>,
+    /// The smallest level set over the bodies, m (NaN beyond every band).
+    pub level_set: Vec<f64>,
+    /// The reference position ξ of the body a node belongs to, m, x and y interleaved
+    /// (NaN where no body has d).
+    pub reference_map: Vec<f64>,
+    /// Σ H over the bodies.
+    pub solid_fraction: Vec<f64>,
+    /// Per body: its level set, nodes (NaN beyond its band).
+    pub body_level_sets: Vec<Vec<f64>>,
+    /// Per body: ξ, m, x and y (NaN beyond its band).
+    pub body_reference_maps: Vec<[Vec<f64>; 2]>,
+}
+
+impl Fields {
+    /// The fields of `sim` now.
+    pub fn of(sim: &Simulation, units: &Units) -> Self {
+        let (nx, ny) = (sim.nx(), sim.ny());
+        let n = nx * ny;
+        let (ux, uy) = (sim.ux().to_vec(), sim.uy().to_vec());
+        let density: Vec<f64> = sim
+            .rho()
+            .to_vec()
+            .iter()
+            .map(|&r| units.density_si(r))
+            .collect();
+        let v = |u: f64| units.velocity_si(u);
+        let velocity: Vec<f64> = (0..n).flat_map(|k| [v(ux[k]), v(uy[k])]).collect();
+        let speed = (0..n).map(|k| v(ux[k].hypot(uy[k]))).collect();
+        let periodic = sim.boundaries();
+        // Centred differences, one-sided at walls; per step → per second.
+        let diff = |f: &[f64], i: usize, j: usize, along_x: bool| -> f64 {
+            let (len, at, wraps) = if along_x {
+                (nx, i, periodic.periodic_x())
+            } else {
+                (ny, j, periodic.periodic_y())
+            };
+            let idx = |p: usize| if along_x { j * nx + p } else { p * nx + i };
+            if len < 2 {
+                return 0.0;
+            }
+            let (lo, hi, h) = match (at, wraps) {
+                (0, true) => (len - 1, 1, 2.0),
+                (a, true) if a == len - 1 => (a - 1, 0, 2.0),
+                (0, false) => (0, 1, 1.0),
+                (a, false) if a == len - 1 => (a - 1, a, 1.0),
+                (a, _) => (a - 1, a + 1, 2.0),
+            };
+            (f[idx(hi)] - f[idx(lo)]) / h
+        };
+        let vorticity = (0..n)
+            .map(|k| {
+                let (i, j) = (k % nx, k / nx);
+                (diff(&uy, i, j, true) - diff(&ux, i, j, false)) / units.dt
+            })
+            .collect();
+        let mut level_set = vec![f64::NAN; n];
+        let mut reference_map = vec![f64::NAN; 2 * n];
+        let mut solid_fraction = vec![0.0; n];
+        let mut body_level_sets = Vec::new();
+        let mut body_reference_maps = Vec::new();
+        let x = |k: usize, c: usize| (if c == 0 { k % nx } else { k / nx }) as f64 + 0.5;
+        for b in 0..sim.body_count() {
+            let (phi, d): (Vec<f64>, [Vec<f64>; 2]) = match sim.body_fields(b) {
+                Some(f) => (f.level_set, f.displacement),
+                None => match sim.displacement(b) {
+                    Some([dx, dy]) => (vec![-f64::INFINITY; n], [dx.to_vec(), dy.to_vec()]),
+                    None => continue,
+                },
+            };
+            let xi: [Vec<f64>; 2] = std::array::from_fn(|c| {
+                (0..n).map(|k| units.length_si(x(k, c) - d[c][k])).collect()
+            });
+            for k in 0..n {
+                if phi[k].is_nan() {
+                    continue;
+                }
+                let h = smoothed_heaviside(phi[k], BLUR_HALF_WIDTH);
+                solid_fraction[k] += h;
+                if level_set[k].is_nan() || phi[k] < level_set[k] {
+                    level_set[k] = phi[k];
+                    reference_map[2 * k] = xi[0][k];
+                    reference_map[2 * k + 1] = xi[1][k];
+                }
+            }
+            body_level_sets.push(phi);
+            body_reference_maps.push(xi);
+        }
+        let level_set = level_set
+            .iter()
+            .map(|&p| if p.is_finite() { units.length_si(p) } else { p })
+            .collect();
+        Fields {
+            n: [nx, ny],
+            density,
+            velocity,
+            speed,
+            vorticity,
+            level_set,
+            reference_map,
+            solid_fraction,
+            body_level_sets,
+            body_reference_maps,
+        }
+    }
+}
+
+/// One row of `diagnostics.csv`, SI units (per unit depth).
+pub fn diagnostics_row(sim: &Simulation, units: &Units, fields: &Fields) -> String {
+    let cell = units.dx * units.dx;
+    let n = fields.n[0] * fields.n[1];
+    let mass: f64 = fields.density.iter().sum::<f64>() * cell;
+    let energy: f64 = (0..n)
+        .map(|k| 0.5 * fields.density[k] * fields.speed[k] * fields.speed[k])
+        .sum::<f64>()
+        * cell;
+    let max_speed = fields.speed.iter().copied().fold(0.0, f64::max);
+    let max_mach = units.velocity(max_speed) / CS2.sqrt();
+    let step = sim.steps();
+    let mut row = format!(
+        "{step},{:e},{mass:e},{energy:e},{max_speed:e},{max_mach:e}",
+        units.time_si(step as f64)
+    );
+    let nx = fields.n[0];
+    for phi in &fields.body_level_sets {
+        let (mut area, mut cx, mut cy, mut mu, mut mv) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for (k, &p) in phi.iter().enumerate() {
+            let h = if p.is_nan() {
+                0.0
+            } else {
+                smoothed_heaviside(p, BLUR_HALF_WIDTH)
+            };
+            area += h;
+            cx += h * ((k % nx) as f64 + 0.5);
+            cy += h * ((k / nx) as f64 + 0.5);
+            mu += h * fields.velocity[2 * k];
+            mv += h * fields.velocity[2 * k + 1];
+        }
+        let a = area.max(f64::MIN_POSITIVE);
+        let _ = write!(
+            row,
+            ",{:e},{:e},{:e},{:e},{:e}",
+            area * cell,
+            units.length_si(cx / a),
+            units.length_si(cy / a),
+            mu / a,
+            mv / a
+        );
+    }
+    row
+}
+
+/// The header of `diagnostics.csv` for `bodies` bodies.
+pub fn diagnostics_header(bodies: usize) -> String {
+    let mut h =
+        String::from("step,time_s,mass_kg_per_m,kinetic_energy_j_per_m,max_speed_m_s,max_mach");
+    for b in 0..bodies {
+        let _ = write!(
+            h,
+            ",body{b}_area_m2,body{b}_centroid_x_m,body{b}_centroid_y_m,body{b}_mean_ux_m_s,body{b}_mean_uy_m_s"
+        );
+    }
+    h
+}
+
+fn output_error(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Output {
+        path: path.display().to_string(),
+        what: e.to_string(),
+    }
+}
+
+/// A run directory being written.
+pub struct RunOutput {
+    dir: PathBuf,
+    units: Units,
+    frames: Vec<(f64, String)>,
+    csv: std::io::BufWriter<std::fs::File>,
+    grid_spacing: f64,
+}
+
+impl RunOutput {
+    /// Creates `dir` (refusing an existing non-empty one unless `force`) and writes
+    /// `case.toml` there.
+    pub fn create(
+        dir: &Path,
+        force: bool,
+        case_toml: &str,
+        units: Units,
+        bodies: usize,
+        grid_spacing: f64,
+    ) -> Result<Self> {
+        if dir.exists() {
+            let empty = std::fs::read_dir(dir)
+                .map_err(|e| output_error(dir, e))?
+                .next()
+                .is_none();
+            if !empty && !force {
+                return Err(Error::out_of_range(
+                    "--out",
+                    dir.display(),
+                    "the directory exists and is not empty: choose another, or pass --force to overwrite it",
+                ));
+            }
+        }
+        std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
+        let case = dir.join("case.toml");
+        std::fs::write(&case, case_toml).map_err(|e| output_error(&case, e))?;
+        let path = dir.join("diagnostics.csv");
+        let file = std::fs::File::create(&path).map_err(|e| output_error(&path, e))?;
+        let mut csv = std::io::BufWriter::new(file);
+        writeln!(csv, "{}", diagnostics_header(bodies)).map_err(|e| output_error(&path, e))?;
+        Ok(RunOutput {
+            dir: dir.to_path_buf(),
+            units,
+            frames: Vec::new(),
+            csv,
+            grid_spacing,
+        })
+    }
+
+    /// The run directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Writes the frame of `sim`'s current step: `.vti`, the `.pvd` listing every frame
+    /// so far, three PNGs, and a row of `diagnostics.csv`.
+    pub fn frame(&mut self, sim: &Simulation) -> Result<()> {
+        let fields = Fields::of(sim, &self.units);
+        let step = sim.steps();
+        let name = format!("frame_{step:07}.vti");
+        let path = self.dir.join(&name);
+        let [nx, ny] = fields.n;
+        let grid = vtk::Grid {
+            n: fields.n,
+            origin: [0.5 * self.units.dx, 0.5 * self.units.dx],
+            spacing: self.units.dx,
+        };
+        let arrays = [
+            vtk::Array {
+                name: "density",
+                components: 1,
+                values: &fields.density,
+            },
+            vtk::Array {
+                name: "velocity",
+                components: 2,
+                values: &fields.velocity,
+            },
+            vtk::Array {
+                name: "vorticity",
+                components: 1,
+                values: &fields.vorticity,
+            },
+            vtk::Array {
+                name: "level_set",
+                components: 1,
+                values: &fields.level_set,
+            },
+            vtk::Array {
+                name: "reference_map",
+                components: 2,
+                values: &fields.reference_map,
+            },
+            vtk::Array {
+                name: "solid_fraction",
+                components: 1,
+                values: &fields.solid_fraction,
+            },
+        ];
+        vtk::write_vti(&path, grid, &arrays).map_err(|e| output_error(&path, e))?;
+        self.frames.push((self.units.time_si(step as f64), name));
+        let pvd = self.dir.join("frames.pvd");
+        vtk::write_pvd(&pvd, &self.frames).map_err(|e| output_error(&pvd, e))?;
+
+        let scale = image::default_scale([nx, ny]);
+        let symmetric = fields
+            .vorticity
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+            .max(f64::MIN_POSITIVE);
+        let range = |v: &[f64]| {
+            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            [lo, if hi > lo { hi } else { lo + 1e-12 }]
+        };
+        for (what, values, range, colormap, caption) in [
+            (
+                "vorticity",
+                &fields.vorticity,
+                [-symmetric, symmetric],
+                Colormap::Diverging,
+                "vorticity 1/s",
+            ),
+            (
+                "speed",
+                &fields.speed,
+                range(&fields.speed),
+                Colormap::Sequential,
+                "speed m/s",
+            ),
+            (
+                "density",
+                &fields.density,
+                range(&fields.density),
+                Colormap::Sequential,
+                "density kg/m3",
+            ),
+        ] {
+            let path = self.dir.join(format!("{what}_{step:07}.png"));
+            let picture = Picture {
+                values,
+                n: fields.n,
+                range,
+                colormap,
+                caption,
+                level_sets: &fields.body_level_sets,
+                reference_maps: &fields.body_reference_maps,
+                grid_spacing: self.grid_spacing,
+            };
+            image::write_png(&path, &picture, scale).map_err(|e| output_error(&path, e))?;
+        }
+        let csv = self.dir.join("diagnostics.csv");
+        writeln!(self.csv, "{}", diagnostics_row(sim, &self.units, &fields))
+            .map_err(|e| output_error(&csv, e))?;
+        self.csv.flush().map_err(|e| output_error(&csv, e))?;
+        Ok(())
+    }
+
+    /// Writes `summary.json`.
+    pub fn finish(&mut self, summary: &serde_json::Value) -> Result<()> {
+        let path = self.dir.join("summary.json");
+        let text = serde_json::to_string_pretty(summary).expect("plain data serialises");
+        std::fs::write(&path, text + "\n").map_err(|e| output_error(&path, e))
+    }
+}

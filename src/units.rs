@@ -1,0 +1,240 @@
+//! Physical ↔ lattice units (SPEC §5).
+//!
+//! A case is stated in SI units plus the node spacing Δx and the relaxation time τ.
+//! The kinematic viscosity then fixes the time step, Δt = c_s² (τ − ½) Δx² / ν, and the
+//! density scale is the fluid's (ρ_lat = 1): lengths scale by Δx, velocities by Δx/Δt,
+//! moduli per unit density by (Δx/Δt)², accelerations by Δx/Δt².
+
+use crate::error::{Error, Result, positive};
+use lbrmt_kernels::d2q9::CS2;
+use serde::Serialize;
+
+/// The lattice's scales in SI units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Units {
+    /// Node spacing Δx, in m.
+    pub dx: f64,
+    /// Time step Δt, in s.
+    pub dt: f64,
+    /// The fluid's density, in kg/m³ (1 in lattice units).
+    pub density: f64,
+}
+
+impl Units {
+    /// The scales for node spacing `dx` (m), relaxation time `tau`, kinematic viscosity
+    /// `viscosity` (m²/s) and fluid density `density` (kg/m³).
+    pub fn new(dx: f64, tau: f64, viscosity: f64, density: f64) -> Result<Self> {
+        positive("domain.dx", dx)?;
+        crate::config::check_tau("fluid.tau", tau)?;
+        positive("fluid.viscosity", viscosity)?;
+        positive("fluid.density", density)?;
+        Ok(Units {
+            dx,
+            dt: CS2 * (tau - 0.5) * dx * dx / viscosity,
+            density,
+        })
+    }
+
+    /// A length in m, in nodes.
+    pub fn length(&self, metres: f64) -> f64 {
+        metres / self.dx
+    }
+
+    /// A velocity in m/s, in lattice units.
+    pub fn velocity(&self, metres_per_second: f64) -> f64 {
+        metres_per_second * self.dt / self.dx
+    }
+
+    /// A time in s, in steps.
+    pub fn time(&self, seconds: f64) -> f64 {
+        seconds / self.dt
+    }
+
+    /// An elastic modulus in Pa, per unit density in lattice units: (G/ρ)(Δt/Δx)².
+    pub fn modulus(&self, pascals: f64) -> f64 {
+        pascals / self.density * (self.dt / self.dx).powi(2)
+    }
+
+    /// An acceleration (a body force per unit mass) in m/s², in lattice units.
+    pub fn acceleration(&self, metres_per_second2: f64) -> f64 {
+        metres_per_second2 * self.dt * self.dt / self.dx
+    }
+
+    /// A kinematic viscosity in m²/s, in lattice units.
+    pub fn viscosity(&self, metres2_per_second: f64) -> f64 {
+        metres2_per_second * self.dt / (self.dx * self.dx)
+    }
+
+    /// A lattice length, in m.
+    pub fn length_si(&self, nodes: f64) -> f64 {
+        nodes * self.dx
+    }
+
+    /// A lattice velocity, in m/s.
+    pub fn velocity_si(&self, lattice: f64) -> f64 {
+        lattice * self.dx / self.dt
+    }
+
+    /// A number of steps, in s.
+    pub fn time_si(&self, steps: f64) -> f64 {
+        steps * self.dt
+    }
+
+    /// A lattice modulus per unit density, in Pa.
+    pub fn modulus_si(&self, lattice: f64) -> f64 {
+        lattice * self.density * (self.dx / self.dt).powi(2)
+    }
+
+    /// A lattice acceleration, in m/s².
+    pub fn acceleration_si(&self, lattice: f64) -> f64 {
+        lattice * self.dx / (self.dt * self.dt)
+    }
+
+    /// A lattice density, in kg/m³.
+    pub fn density_si(&self, lattice: f64) -> f64 {
+        lattice * self.density
+    }
+}
+
+/// Above this lattice Mach number a run is refused: the LB's compressibility error grows
+/// as Ma².
+pub const MAX_MACH: f64 = 0.3;
+/// Above this one it is warned about.
+pub const WARN_MACH: f64 = 0.1;
+
+/// The effective lattice values of a case, printed at the start of a run and saved with
+/// its outputs.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LatticeValues {
+    /// Relaxation time.
+    pub tau: f64,
+    /// Kinematic viscosity, lattice units.
+    pub viscosity: f64,
+    /// Node spacing, m.
+    pub dx: f64,
+    /// Time step, s.
+    pub dt: f64,
+    /// The velocity scale, lattice units.
+    pub u_max: f64,
+    /// u_max / c_s.
+    pub mach: f64,
+    /// Reynolds number u_max L / ν on the case's length scale.
+    pub reynolds: f64,
+    /// The largest shear modulus per unit density over the bodies, lattice units.
+    pub shear_modulus: Option<f64>,
+    /// Its shear wave speed √(G/ρ), lattice units.
+    pub shear_wave_speed: Option<f64>,
+}
+
+impl LatticeValues {
+    /// Warnings about these values (not errors): a Mach number above [`WARN_MACH`], a
+    /// shear wave faster than the lattice's sound.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.mach > WARN_MACH {
+            out.push(format!(
+                "lattice Mach number {:.3} is above {WARN_MACH}: compressibility errors of order Ma² = {:.1e}",
+                self.mach,
+                self.mach * self.mach
+            ));
+        }
+        if let Some(c) = self.shear_wave_speed
+            && c > CS2.sqrt()
+        {
+            out.push(format!(
+                "the shear wave speed {c:.3} is above the lattice sound speed {:.3}",
+                CS2.sqrt()
+            ));
+        }
+        out
+    }
+
+    /// Refuses a Mach number above [`MAX_MACH`].
+    pub fn check(&self) -> Result<()> {
+        if self.mach > MAX_MACH {
+            return Err(Error::out_of_range(
+                "lattice Mach number (velocity scale × Δt/Δx / c_s)",
+                format!("{:.3}", self.mach),
+                format!(
+                    "must be at most {MAX_MACH}: lower the velocity, or Δt (τ closer to ½, or a finer Δx)"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// One line per value, for the start of a run.
+    pub fn describe(&self) -> String {
+        let mut s = format!(
+            "lattice: τ = {}, ν = {:.4}, Δx = {:.4e} m, Δt = {:.4e} s, u_max = {:.4e} (Mach {:.3}), Re = {:.4}",
+            self.tau, self.viscosity, self.dx, self.dt, self.u_max, self.mach, self.reynolds
+        );
+        if let (Some(g), Some(c)) = (self.shear_modulus, self.shear_wave_speed) {
+            s += &format!(", G = {g:.4e}, c_shear = {c:.4e}");
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sheet_has_the_lattice_values_of_the_spec() {
+        // SPEC §6 and erratum 4: Δx = 0.01 m, τ = 1, ν from Re = 10 on u_max = 0.0167 m/s
+        // and H = 1 m, ρ = 1500 kg/m³, G = 0.15 Pa.
+        let (u_max, height, re) = (1.0 / 60.0, 1.0, 10.0);
+        let units = Units::new(0.01, 1.0, u_max * height / re, 1500.0).unwrap();
+        assert!((units.dt - 0.01).abs() < 1e-15);
+        assert!((units.viscosity(u_max * height / re) - 1.0 / 6.0).abs() < 1e-15);
+        assert!((units.velocity(u_max) - 1.0 / 60.0).abs() < 1e-15);
+        assert!((units.modulus(0.15) - 1e-4).abs() < 1e-16);
+        assert!((units.length(height) - 100.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn physical_to_lattice_and_back_is_the_identity() {
+        let units = Units::new(0.0037, 0.73, 2.9e-4, 998.0).unwrap();
+        for v in [1e-3, 0.5, 17.0] {
+            let close = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-12;
+            assert!(close(units.length_si(units.length(v)), v));
+            assert!(close(units.velocity_si(units.velocity(v)), v));
+            assert!(close(units.time_si(units.time(v)), v));
+            assert!(close(units.modulus_si(units.modulus(v)), v));
+            assert!(close(units.acceleration_si(units.acceleration(v)), v));
+        }
+    }
+
+    #[test]
+    fn bad_scales_are_refused_by_name() {
+        let err = |r: Result<Units>| r.unwrap_err().to_string();
+        assert!(err(Units::new(0.0, 1.0, 1e-3, 1.0)).contains("domain.dx = 0"));
+        assert!(err(Units::new(0.01, 0.5, 1e-3, 1.0)).contains("fluid.tau = 0.5"));
+        assert!(err(Units::new(0.01, 1.0, -1e-3, 1.0)).contains("fluid.viscosity = -0.001"));
+        assert!(err(Units::new(0.01, 1.0, 1e-3, f64::NAN)).contains("fluid.density = NaN"));
+    }
+
+    #[test]
+    fn mach_is_refused_above_its_bound_and_warned_about_above_a_tenth() {
+        let values = |mach: f64| LatticeValues {
+            tau: 1.0,
+            viscosity: 1.0 / 6.0,
+            dx: 1.0,
+            dt: 1.0,
+            u_max: mach * CS2.sqrt(),
+            mach,
+            reynolds: 1.0,
+            shear_modulus: None,
+            shear_wave_speed: None,
+        };
+        assert!(values(0.05).check().is_ok() && values(0.05).warnings().is_empty());
+        assert!(values(0.144).check().is_ok());
+        assert!(values(0.144).warnings()[0].contains("Mach number 0.144"));
+        let err = values(0.31).check().unwrap_err().to_string();
+        assert!(
+            err.contains("Mach") && err.contains("0.310") && err.contains("0.3"),
+            "{err}"
+        );
+    }
+}
