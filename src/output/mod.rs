@@ -303,11 +303,13 @@ impl RunOutput {
         vtk::write_pvd(&pvd, &self.frames).map_err(|e| output_error(&pvd, e))?;
 
         let scale = image::default_scale([nx, ny]);
-        let symmetric = fields
-            .vorticity
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()))
-            .max(f64::MIN_POSITIVE);
+        // The 99th percentile of |ω|: a lid's corners would otherwise wash the rest out.
+        let symmetric = {
+            let mut magnitudes: Vec<f64> = fields.vorticity.iter().map(|v| v.abs()).collect();
+            let k = (magnitudes.len() * 99 / 100).min(magnitudes.len().saturating_sub(1));
+            magnitudes.select_nth_unstable_by(k, f64::total_cmp);
+            magnitudes[k].max(f64::MIN_POSITIVE)
+        };
         let range = |v: &[f64]| {
             let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
             let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
