@@ -198,6 +198,29 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                         continue;
                     }
                     let complete = view.flags[k] & INNER != 0;
+                    if complete {
+                        // The whole 3 × 3 block has d: the gradient straight from the
+                        // arrays, in x_face_gradient's and y_face_gradient's order.
+                        let (across, along) = if x_face { (1, w) } else { (w, 1) };
+                        let [gx, gy] = view.d.map(|d| {
+                            let normal = d[k] - d[k - across];
+                            let tangential = (d[k + along] + d[k + along - across]
+                                - d[k - along]
+                                - d[k - along - across])
+                                / 4.0;
+                            (normal, tangential)
+                        });
+                        let g = if x_face {
+                            [gx.0, gx.1, gy.0, gy.1]
+                        } else {
+                            [gx.1, gx.0, gy.1, gy.0]
+                        };
+                        for q in 0..4 {
+                            grad[q].push(g[q]);
+                        }
+                        faces.push((a, weight));
+                        continue;
+                    }
                     // Rows r = 0, 1, 2 of a block are tangential offsets −1, 0, 1. A row
                     // beyond a wall (no d in the halo, SPEC §4) is extrapolated linearly
                     // from the two inside, which makes the tangential difference there

@@ -49,7 +49,10 @@ pub(crate) fn for_rows<const N: usize>(
     });
 }
 
-/// `f(0), …, f(n − 1)`, computed by the team in shares.
+/// `f(0), …, f(n − 1)`, computed by the team in shares when there are enough: for a
+/// few hundred band fits the second core spends longer fetching the window's lines from
+/// the first than it saves (`examples/fsi_steps`: the sheet's fits took 41 µs per step
+/// alone, 27 + 42 µs shared).
 pub(crate) fn map<T: Send + Clone>(
     team: &Team,
     n: usize,
@@ -57,7 +60,7 @@ pub(crate) fn map<T: Send + Clone>(
     f: impl Fn(usize) -> T + Sync,
 ) -> Vec<T> {
     let mut out = vec![fill; n];
-    if team.members() == 1 || n < 64 {
+    if team.members() == 1 || n < 256 {
         for (k, v) in out.iter_mut().enumerate() {
             *v = f(k);
         }
