@@ -322,6 +322,25 @@ fn run_shear_wave(grids: &[usize], drift: f64, out: &std::path::Path) -> Result<
     let path = out.join("convergence.csv");
     std::fs::write(&path, csv).map_err(|e| format!("{}: {e}", path.display()))?;
     println!("wrote {}", path.display());
+    let xi: Vec<(f64, f64)> = rows.iter().map(|r| (r.dx, r.e_xi)).collect();
+    let v: Vec<(f64, f64)> = rows.iter().map(|r| (r.dx, r.e_v)).collect();
+    use lbrmt::output::plot::{Series, write_loglog};
+    let series = [
+        Series {
+            name: "E_xi",
+            points: &xi,
+            colour: [200, 40, 40],
+        },
+        Series {
+            name: "E_v",
+            points: &v,
+            colour: [40, 80, 200],
+        },
+    ];
+    let png = out.join("convergence.png");
+    write_loglog(&png, &series, "dx / L", "error")
+        .map_err(|e| format!("{}: {e}", png.display()))?;
+    println!("wrote {}", png.display());
     Ok(())
 }
 

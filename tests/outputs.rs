@@ -241,3 +241,77 @@ fn set_overrides_a_field_and_refuses_an_unknown_one() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("viscossity"));
 }
+
+/// Ctrl-C (SIGINT) stops the run after the current steps: it exits with code 2, says
+/// so, and leaves the last frame and a summary marked as stopped early.
+#[test]
+#[cfg(unix)]
+fn an_interrupted_run_writes_its_last_frame() {
+    let dir = std::env::temp_dir().join(format!("lbrmt-int-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    let child = Command::new(env!("CARGO_BIN_EXE_lbrmt"))
+        .args([
+            "run",
+            "sheet",
+            "--every",
+            "100000",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for the first frame (step 0), then interrupt.
+    let first = dir.join("frame_0000000.vti");
+    let start = std::time::Instant::now();
+    while !first.exists() && start.elapsed().as_secs() < 30 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("interrupted at step"), "{stderr}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["stopped_early"], true);
+    let steps = summary["steps"].as_u64().unwrap();
+    assert!(steps > 0 && steps < 25_000, "{steps}");
+    assert!(dir.join(format!("frame_{steps:07}.vti")).exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_convergence_study_writes_its_table_and_plot() {
+    let dir = std::env::temp_dir().join(format!("lbrmt-conv-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    let out = lbrmt(&[
+        "convergence",
+        "shear-wave",
+        "--grids",
+        "16,32",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.join("convergence.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next(),
+        Some("n,dx,steps,e_xi,e_v,order_xi,order_v")
+    );
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(dir.join("convergence.png")).unwrap(),
+    ));
+    let reader = decoder.read_info().unwrap();
+    assert_eq!((reader.info().width, reader.info().height), (640, 480));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -214,15 +214,26 @@ fn glyph(c: char) -> Option<[&'static str; 5]> {
         't' => [".#.", "###", ".#.", ".#.", ".##"],
         'v' => ["...", "#.#", "#.#", "#.#", ".#."],
         'y' => ["#.#", "#.#", "###", "..#", "###"],
+        'b' => ["#..", "#..", "###", "#.#", "###"],
+        'f' => [".##", "#..", "###", "#..", "#.."],
+        'h' => ["#..", "#..", "###", "#.#", "#.#"],
+        'l' => ["##.", ".#.", ".#.", ".#.", "###"],
+        'u' => ["...", "#.#", "#.#", "#.#", "###"],
+        'w' => ["...", "#.#", "#.#", "###", "###"],
+        'x' => ["...", "#.#", ".#.", ".#.", "#.#"],
+        '_' => ["...", "...", "...", "...", "###"],
+        ',' => ["...", "...", "...", ".#.", "#.."],
+        '=' => ["...", "###", "...", "###", "..."],
         ' ' => ["...", "...", "...", "...", "..."],
         _ => return None,
     })
 }
 
 /// Font pixels per glyph pixel.
-const TEXT_SCALE: usize = 2;
+pub(crate) const TEXT_SCALE: usize = 2;
 
-fn text(put: &mut impl FnMut(usize, usize, [u8; 3]), x: usize, y: usize, s: &str) {
+/// Writes `s` in the label font with its top-left corner at (x, y).
+pub(crate) fn text(put: &mut impl FnMut(usize, usize, [u8; 3]), x: usize, y: usize, s: &str) {
     for (n, c) in s.chars().enumerate() {
         let Some(rows) = glyph(c).or_else(|| glyph(c.to_ascii_lowercase())) else {
             continue;

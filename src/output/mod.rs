@@ -3,6 +3,7 @@
 //! overwritten without `force`.
 
 pub mod image;
+pub mod plot;
 pub mod vtk;
 
 use crate::error::{Error, Result};
