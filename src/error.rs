@@ -29,6 +29,23 @@ pub enum Error {
     /// A case file could not be read: the parser's message, with the key and line.
     #[error("case file: {0}")]
     CaseFile(String),
+    /// A checkpoint could not be read: what is wrong with it.
+    #[error("checkpoint: {0}")]
+    Checkpoint(String),
+    /// A health check failed: the run is stopped at `step`.
+    #[error("step {step}: {quantity} = {value} at node ({i}, {j})")]
+    Health {
+        /// The step checked.
+        step: u64,
+        /// The node.
+        i: usize,
+        /// The node.
+        j: usize,
+        /// What was wrong (e.g. `density`, `lattice Mach number`, `bodies[0] J`).
+        quantity: String,
+        /// Its value.
+        value: f64,
+    },
     /// An output could not be written.
     #[error("{path}: {what}")]
     Output {

@@ -383,6 +383,49 @@ impl Lattice {
         }
     }
 
+    /// Writes the whole state (both population buffers, the fields, the labels, which
+    /// buffer is current and its permutation) for a checkpoint.
+    pub(crate) fn save(&self, e: &mut crate::checkpoint::Encoder) {
+        e.f64s(&self.pops);
+        e.f64s(&self.fields);
+        e.bytes(&self.labels);
+        e.usize(self.current);
+        for &p in &self.perm {
+            e.usize(p);
+        }
+    }
+
+    /// Reads what [`Lattice::save`] wrote, for a lattice of the same shape.
+    pub(crate) fn load(&mut self, d: &mut crate::checkpoint::Decoder) -> crate::error::Result<()> {
+        let pops = d.f64s("the populations", Some(self.pops.len()))?;
+        let fields = d.f64s("the fields", Some(self.fields.len()))?;
+        let labels = d.bytes("the labels", Some(self.labels.len()))?;
+        let current = d.usize("the current buffer")?;
+        let mut perm = [0; Q];
+        for p in perm.iter_mut() {
+            *p = d.usize("the permutation")?;
+        }
+        let mut seen = [false; Q];
+        for &p in &perm {
+            if p >= Q || std::mem::replace(&mut seen[p], true) {
+                return Err(crate::error::Error::Checkpoint(format!(
+                    "the permutation {perm:?} is not one"
+                )));
+            }
+        }
+        if current > 1 {
+            return Err(crate::error::Error::Checkpoint(format!(
+                "the current buffer is {current}, not 0 or 1"
+            )));
+        }
+        self.pops.copy_from_slice(&pops);
+        self.fields.copy_from_slice(&fields);
+        self.labels = labels;
+        self.current = current;
+        self.perm = perm;
+        Ok(())
+    }
+
     /// Makes the buffer the last step wrote the current one (written in order).
     pub fn swap(&mut self) {
         self.current = 1 - self.current;

@@ -20,6 +20,7 @@
 
 pub mod bench;
 pub mod boundary;
+pub mod checkpoint;
 pub mod config;
 pub mod convergence;
 pub mod error;

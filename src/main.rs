@@ -81,9 +81,24 @@ enum Command {
         /// Write outputs every this many steps (default: the case's, 500 for most).
         #[arg(long)]
         every: Option<u64>,
+        /// Write a checkpoint every this many steps (default 5000; also at the end and on
+        /// Ctrl-C).
+        #[arg(long)]
+        checkpoint_every: Option<u64>,
         /// Override a case field, e.g. --set fluid.tau=0.9 --set bodies.0.shear_modulus=0.2.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+    },
+    /// Continue a run from its latest checkpoint, appending to its outputs.
+    Resume {
+        /// The run's directory.
+        dir: PathBuf,
+        /// Steps to run from the checkpoint (default: to the case's end).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Worker threads.
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// List the presets, or print one as a TOML case file to copy and edit.
     Cases {
@@ -150,6 +165,7 @@ fn main() -> ExitCode {
             threads,
             kernel,
             every,
+            checkpoint_every,
             set,
         } => run_command::run(run_command::RunArgs {
             case,
@@ -159,7 +175,18 @@ fn main() -> ExitCode {
             threads,
             kernel,
             every,
+            checkpoint_every,
             set,
+        })
+        .map(|_| ()),
+        Command::Resume {
+            dir,
+            steps,
+            threads,
+        } => run_command::resume(run_command::ResumeArgs {
+            dir,
+            steps,
+            threads,
         })
         .map(|_| ()),
         Command::Cases { show: None } => {

@@ -21,6 +21,7 @@ pub struct RunArgs {
     pub threads: Option<usize>,
     pub kernel: Option<String>,
     pub every: Option<u64>,
+    pub checkpoint_every: Option<u64>,
     pub set: Vec<String>,
 }
 
@@ -96,6 +97,20 @@ fn timestamp() -> String {
     )
 }
 
+/// The checkpoint's file name in a run directory (the one before it is kept as
+/// `checkpoint.prev` until a new one is complete).
+pub const CHECKPOINT: &str = "checkpoint.bin";
+
+/// How a run proceeds, saved in its checkpoints.
+struct Plan {
+    case: Case,
+    resolved: scenario::Resolved,
+    /// The step to stop at.
+    end: u64,
+    every: u64,
+    checkpoint_every: u64,
+}
+
 /// Runs the case; returns the run directory.
 pub fn run(args: RunArgs) -> Result<PathBuf, String> {
     let mut case = load_case(&args.case)?;
@@ -122,22 +137,181 @@ pub fn run(args: RunArgs) -> Result<PathBuf, String> {
     for w in resolved.lattice.warnings() {
         eprintln!("warning: {w}");
     }
-    let mut sim = Simulation::new(config).map_err(|e| e.to_string())?;
     let dir = args
         .out
         .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{}", case.name, timestamp())));
-    // Reference-map grid lines every 10 nodes.
+    // The outputs before the simulation: a run that cannot write fails before computing.
     let mut out = RunOutput::create(
         &dir,
         args.force,
         &case.to_toml(),
         resolved.units,
-        sim.body_count(),
+        resolved.config.bodies.len(),
         10.0 * resolved.units.dx,
     )
     .map_err(|e| e.to_string())?;
+    let mut sim = Simulation::new(config).map_err(|e| e.to_string())?;
     eprintln!("writing to {}", dir.display());
+    out.frame(&sim).map_err(|e| e.to_string())?;
+    let plan = Plan {
+        end: resolved.steps,
+        every: resolved.every,
+        checkpoint_every: args.checkpoint_every.unwrap_or(DEFAULT_CHECKPOINT_EVERY),
+        case,
+        resolved,
+    };
+    drive(&mut sim, &mut out, &plan)?;
+    Ok(dir)
+}
 
+/// Checkpoints every this many steps unless told otherwise (and at the end, on Ctrl-C).
+pub const DEFAULT_CHECKPOINT_EVERY: u64 = 5000;
+
+/// What `lbrmt resume` was asked.
+pub struct ResumeArgs {
+    pub dir: PathBuf,
+    pub steps: Option<u64>,
+    pub threads: Option<usize>,
+}
+
+/// Reads a run directory's latest checkpoint (or, if that one is damaged, the one
+/// before it): the case, the kernel's name, the cadences and the decoder at the state.
+fn read_checkpoint(dir: &Path) -> Result<(lbrmt::checkpoint::Checkpoint, PathBuf), String> {
+    let latest = dir.join(CHECKPOINT);
+    let read = |path: &Path| -> Result<lbrmt::checkpoint::Checkpoint, String> {
+        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        lbrmt::checkpoint::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))
+    };
+    match read(&latest) {
+        Ok(c) => Ok((c, latest)),
+        Err(first) => {
+            let previous = latest.with_extension("prev");
+            match read(&previous) {
+                Ok(c) => {
+                    eprintln!("warning: {first}; resuming from {}", previous.display());
+                    Ok((c, previous))
+                }
+                Err(_) => Err(first),
+            }
+        }
+    }
+}
+
+fn restore_checkpoint(
+    checkpoint: &lbrmt::checkpoint::Checkpoint,
+    threads: Option<usize>,
+) -> Result<(Simulation, Plan), String> {
+    let mut d = lbrmt::checkpoint::Decoder::new(&checkpoint.payload);
+    let bad = |e: lbrmt::Error| e.to_string();
+    let case = Case::from_toml(&d.str("the case").map_err(bad)?)
+        .map_err(|e| format!("checkpoint: {e}"))?;
+    let kernel: Variant = d
+        .str("the kernel")
+        .map_err(bad)?
+        .parse()
+        .map_err(|e| format!("checkpoint: {e}"))?;
+    let every = d.u64("the output cadence").map_err(bad)?;
+    let checkpoint_every = d.u64("the checkpoint cadence").map_err(bad)?;
+    let resolved = case.resolve().map_err(|e| format!("checkpoint: {e}"))?;
+    if [resolved.config.nx, resolved.config.ny] != checkpoint.grid {
+        return Err(format!(
+            "checkpoint: its header's grid {:?} is not its case's {} × {}",
+            checkpoint.grid, resolved.config.nx, resolved.config.ny
+        ));
+    }
+    let mut config = resolved.config.clone();
+    config.kernel = Some(kernel);
+    config.threads = threads;
+    let mut sim = Simulation::new(config).map_err(|e| e.to_string())?;
+    sim.load_state(&mut d).map_err(bad)?;
+    d.finish().map_err(bad)?;
+    if sim.steps() != checkpoint.step {
+        return Err(format!(
+            "checkpoint: its header says step {} and its state step {}",
+            checkpoint.step,
+            sim.steps()
+        ));
+    }
+    let plan = Plan {
+        end: resolved.steps,
+        every: every.max(1),
+        checkpoint_every: checkpoint_every.max(1),
+        case,
+        resolved,
+    };
+    Ok((sim, plan))
+}
+
+/// Continues a run from its latest checkpoint.
+pub fn resume(args: ResumeArgs) -> Result<PathBuf, String> {
+    let (checkpoint, path) = read_checkpoint(&args.dir)?;
+    let (mut sim, mut plan) = restore_checkpoint(&checkpoint, args.threads)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    if let Some(n) = args.steps {
+        plan.end = sim.steps() + n;
+    }
+    if plan.end <= sim.steps() {
+        return Err(format!(
+            "the run in {} is at step {}, its end: give --steps N to go further",
+            args.dir.display(),
+            sim.steps()
+        ));
+    }
+    plan.case.run.steps = plan.end;
+    eprintln!(
+        "resuming {} at step {} to step {} from {}",
+        plan.case.name,
+        sim.steps(),
+        plan.end,
+        path.display()
+    );
+    let mut out = RunOutput::reopen(
+        &args.dir,
+        plan.resolved.units,
+        plan.resolved.config.bodies.len(),
+        10.0 * plan.resolved.units.dx,
+        sim.steps(),
+    )
+    .map_err(|e| e.to_string())?;
+    let case_file = args.dir.join("case.toml");
+    std::fs::write(&case_file, plan.case.to_toml())
+        .map_err(|e| format!("{}: {e}", case_file.display()))?;
+    drive(&mut sim, &mut out, &plan)?;
+    Ok(args.dir)
+}
+
+/// The checkpoint file's bytes for `sim` under `plan`.
+fn checkpoint_bytes(sim: &Simulation, plan: &Plan) -> Vec<u8> {
+    let mut e = lbrmt::checkpoint::Encoder::default();
+    e.str(&plan.case.to_toml());
+    e.str(&sim.kernel().name());
+    e.u64(plan.every);
+    e.u64(plan.checkpoint_every);
+    sim.save_state(&mut e);
+    lbrmt::checkpoint::encode([sim.nx(), sim.ny()], sim.steps(), &e.into_bytes())
+}
+
+fn write_checkpoint(sim: &Simulation, plan: &Plan, dir: &Path) -> Result<(), String> {
+    let path = dir.join(CHECKPOINT);
+    lbrmt::checkpoint::write_atomically(&path, &checkpoint_bytes(sim, plan))
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// An error of the run, with a node's physical position where it names one.
+fn describe(e: &lbrmt::Error, units: &lbrmt::units::Units) -> String {
+    match e {
+        lbrmt::Error::Health { i, j, .. } => format!(
+            "{e} (x = {:.4} m, y = {:.4} m)",
+            units.length_si(*i as f64 + 0.5),
+            units.length_si(*j as f64 + 0.5)
+        ),
+        _ => e.to_string(),
+    }
+}
+
+/// Steps `sim` to `plan.end` with outputs, health checks and checkpoints.
+fn drive(sim: &mut Simulation, out: &mut RunOutput, plan: &Plan) -> Result<(), String> {
+    let dir = out.dir().to_path_buf();
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = Arc::clone(&stop);
@@ -145,8 +319,10 @@ pub fn run(args: RunArgs) -> Result<PathBuf, String> {
         // this twice keeps the first.
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
+    let first = sim.steps();
     let bar = if std::io::stderr().is_terminal() {
-        let bar = ProgressBar::new(resolved.steps);
+        let bar = ProgressBar::new(plan.end);
+        bar.set_position(first);
         bar.set_style(
             ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  {msg}  ETA {eta}")
                 .expect("a valid template"),
@@ -158,54 +334,61 @@ pub fn run(args: RunArgs) -> Result<PathBuf, String> {
     let nodes = (sim.nx() * sim.ny()) as f64;
     let start = Instant::now();
     let mut stepping = std::time::Duration::ZERO;
-    out.frame(&sim).map_err(|e| e.to_string())?;
-    let mut failure = None;
-    // Small chunks, so that Ctrl-C is answered within a few steps.
-    let chunk = resolved.every.clamp(1, 50);
-    while sim.steps() < resolved.steps && !stop.load(Ordering::SeqCst) {
-        let next_frame = (sim.steps() / resolved.every + 1) * resolved.every;
-        let n = chunk
-            .min(next_frame - sim.steps())
-            .min(resolved.steps - sim.steps());
+    let mut failure: Option<String> = None;
+    let next = |s: u64, every: u64| (s / every + 1) * every;
+    while sim.steps() < plan.end && !stop.load(Ordering::SeqCst) {
+        let s = sim.steps();
+        // Small chunks, so that Ctrl-C is answered and health checked within 50 steps.
+        let n = 50
+            .min(next(s, plan.every) - s)
+            .min(next(s, plan.checkpoint_every) - s)
+            .min(plan.end - s);
         let t = Instant::now();
-        let result = sim.try_run(n);
+        let result = sim.try_run(n).and_then(|()| sim.health());
         stepping += t.elapsed();
         if let Err(e) = result {
-            failure = Some(e.to_string());
+            failure = Some(describe(&e, &plan.resolved.units));
             break;
         }
-        let mlups = nodes * sim.steps() as f64 / stepping.as_secs_f64() / 1e6;
-        if sim.steps() % resolved.every == 0 || sim.steps() == resolved.steps {
-            out.frame(&sim).map_err(|e| e.to_string())?;
+        let s = sim.steps();
+        let mlups = nodes * (s - first) as f64 / stepping.as_secs_f64() / 1e6;
+        if s.is_multiple_of(plan.every) || s == plan.end {
+            out.frame(sim).map_err(|e| e.to_string())?;
             if bar.is_none() {
                 eprintln!(
-                    "step {}/{}: {:.1} MLUPS, {:.1} s",
-                    sim.steps(),
-                    resolved.steps,
-                    mlups,
+                    "step {s}/{}: {mlups:.1} MLUPS, {:.1} s",
+                    plan.end,
                     start.elapsed().as_secs_f64()
                 );
             }
         }
+        if s.is_multiple_of(plan.checkpoint_every) && s != plan.end {
+            write_checkpoint(sim, plan, &dir)?;
+        }
         if let Some(bar) = &bar {
-            bar.set_position(sim.steps());
+            bar.set_position(s);
             bar.set_message(format!("{mlups:.1} MLUPS"));
         }
     }
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    let stopped = stop.load(Ordering::SeqCst) || failure.is_some();
-    if stopped && sim.steps() % resolved.every != 0 {
-        out.frame(&sim).map_err(|e| e.to_string())?;
+    let interrupted = stop.load(Ordering::SeqCst) && failure.is_none();
+    let s = sim.steps();
+    if (interrupted || failure.is_some()) && !s.is_multiple_of(plan.every) {
+        // For inspection; a failed state gets no checkpoint, the last good one stays.
+        out.frame(sim).map_err(|e| e.to_string())?;
+    }
+    if failure.is_none() {
+        write_checkpoint(sim, plan, &dir)?;
     }
     let wall = start.elapsed().as_secs_f64();
-    let mlups = nodes * sim.steps() as f64 / stepping.as_secs_f64().max(1e-9) / 1e6;
+    let mlups = nodes * (s - first) as f64 / stepping.as_secs_f64().max(1e-9) / 1e6;
     let summary = serde_json::json!({
-        "case": case.name,
-        "steps": sim.steps(),
-        "steps_asked": resolved.steps,
-        "stopped_early": stopped,
+        "case": plan.case.name,
+        "steps": s,
+        "steps_asked": plan.end,
+        "stopped_early": interrupted || failure.is_some(),
         "failure": failure,
         "wall_time_s": wall,
         "stepping_time_s": stepping.as_secs_f64(),
@@ -213,8 +396,8 @@ pub fn run(args: RunArgs) -> Result<PathBuf, String> {
         "kernel": sim.kernel().name(),
         "threads": sim.threads(),
         "nodes": [sim.nx(), sim.ny()],
-        "lattice": resolved.lattice,
-        "units": resolved.units,
+        "lattice": plan.resolved.lattice,
+        "units": plan.resolved.units,
         "build": {
             "version": env!("CARGO_PKG_VERSION"),
             "vector_features": lbrmt::info::vector_features(),
@@ -223,17 +406,20 @@ pub fn run(args: RunArgs) -> Result<PathBuf, String> {
     out.finish(&summary).map_err(|e| e.to_string())?;
     eprintln!(
         "{} steps in {wall:.1} s ({mlups:.1} MLUPS while stepping); outputs in {}",
-        sim.steps(),
+        s - first,
         dir.display()
     );
     if let Some(f) = failure {
-        return Err(format!("the run stopped at step {}: {f}", sim.steps()));
-    }
-    if stop.load(Ordering::SeqCst) {
         return Err(format!(
-            "interrupted at step {}; the last frame is written",
-            sim.steps()
+            "the run stopped: {f}; the last good checkpoint is {}",
+            dir.join(CHECKPOINT).display()
         ));
     }
-    Ok(dir)
+    if interrupted {
+        return Err(format!(
+            "interrupted at step {s}; the last frame and a checkpoint are written (lbrmt resume {})",
+            dir.display()
+        ));
+    }
+    Ok(())
 }

@@ -462,6 +462,9 @@ pub fn preset(name: &str) -> Result<Case> {
     })
 }
 
+/// The most steps a case may ask for.
+pub const MAX_STEPS: u64 = 10_000_000_000;
+
 /// The fewest nodes a body may measure across its bounding box.
 pub const MIN_BODY_NODES: f64 = 4.0;
 
@@ -584,6 +587,17 @@ impl Case {
         let d = &self.domain;
         positive("domain.dx", d.dx)?;
         let (nx, ny) = (self.nodes(0)?, self.nodes(1)?);
+        // Before anything the size of the grid is allocated.
+        if nx
+            .checked_mul(ny)
+            .is_none_or(|n| n > crate::config::MAX_NODES)
+        {
+            return Err(Error::out_of_range(
+                "domain.size / domain.dx",
+                format!("{nx} × {ny} nodes"),
+                format!("at most {} nodes", crate::config::MAX_NODES),
+            ));
+        }
         let length = self.flow.length_scale.unwrap_or(d.size[1]);
         positive("flow.length_scale", length)?;
         let viscosity = match (self.fluid.viscosity, self.fluid.reynolds) {
@@ -850,6 +864,13 @@ impl Case {
             shear_wave_speed: largest_g.map(f64::sqrt),
         };
         lattice.check()?;
+        if self.run.steps > MAX_STEPS {
+            return Err(Error::out_of_range(
+                "run.steps",
+                self.run.steps,
+                format!("at most {MAX_STEPS} (a year of a small grid on this machine)"),
+            ));
+        }
         if self.run.every == 0 {
             return Err(Error::out_of_range("run.every", 0, "must be at least 1"));
         }

@@ -491,6 +491,120 @@ impl Simulation {
         }
     }
 
+    /// Writes the state a checkpoint needs to continue this run bit for bit: the
+    /// lattice (both buffers), the step, the forcing, the bodies.
+    pub fn save_state(&self, e: &mut crate::checkpoint::Encoder) {
+        e.u64(self.steps);
+        e.f64(self.driving[0]);
+        e.f64(self.driving[1]);
+        e.bool(self.coefficients.uniform_force.is_some());
+        let f = self.coefficients.uniform_force.unwrap_or_default();
+        e.f64(f[0]);
+        e.f64(f[1]);
+        e.bool(self.coefficients.uniform_omega.is_some());
+        e.f64(self.coefficients.uniform_omega.unwrap_or_default());
+        e.bool(self.forced.is_some());
+        e.usizes(self.forced.as_deref().unwrap_or(&[]));
+        e.usizes(&self.labelled.iter().map(|&(g, _)| g).collect::<Vec<_>>());
+        e.bytes(&self.labelled.iter().map(|&(_, l)| l).collect::<Vec<_>>());
+        self.lattice.save(e);
+        e.usize(self.solids.len());
+        for solid in &self.solids {
+            match solid {
+                Solid::Whole(s) => s.save(e),
+                Solid::Windowed(w) => w.save(e),
+            }
+        }
+    }
+
+    /// Reads what [`Simulation::save_state`] wrote into a simulation built from the same
+    /// configuration.
+    pub fn load_state(&mut self, d: &mut crate::checkpoint::Decoder) -> Result<()> {
+        let steps = d.u64("the step")?;
+        let driving = [d.f64("the driving force")?, d.f64("the driving force")?];
+        let has_force = d.bool("the force flag")?;
+        let force = [d.f64("the force")?, d.f64("the force")?];
+        let has_omega = d.bool("the ω flag")?;
+        let omega = d.f64("ω")?;
+        let has_forced = d.bool("the forced flag")?;
+        let forced = d.usizes("the forced nodes")?;
+        let labelled_nodes = d.usizes("the labelled nodes")?;
+        let labelled_labels = d.bytes("the labelled labels", Some(labelled_nodes.len()))?;
+        let len = self.lattice.shape().len();
+        if let Some(&g) = forced.iter().chain(&labelled_nodes).find(|&&g| g >= len) {
+            return Err(Error::Checkpoint(format!(
+                "node index {g} lies outside the grid"
+            )));
+        }
+        self.lattice.load(d)?;
+        let bodies = d.usize("the number of bodies")?;
+        if bodies != self.solids.len() {
+            return Err(Error::Checkpoint(format!(
+                "{bodies} bodies where the case has {}",
+                self.solids.len()
+            )));
+        }
+        let domain = self.domain();
+        for solid in &mut self.solids {
+            match solid {
+                Solid::Whole(s) => s.load(d)?,
+                Solid::Windowed(w) => w.load(&domain, d)?,
+            }
+        }
+        self.steps = steps;
+        self.driving = driving;
+        self.coefficients.uniform_force = has_force.then_some(force);
+        self.coefficients.uniform_omega = has_omega.then_some(omega);
+        self.forced = has_forced.then_some(forced);
+        self.labelled = labelled_nodes.into_iter().zip(labelled_labels).collect();
+        self.failure = None;
+        Ok(())
+    }
+
+    /// Checks the state for what makes a run meaningless (cheap: one pass over the grid
+    /// and the bodies' solid nodes): a non-finite or non-positive density, a non-finite
+    /// velocity, a lattice Mach number above [`crate::units::MAX_MACH`], or J ≤ 0 in a
+    /// body with a shape. The error names the step, the node, the quantity and its value.
+    pub fn health(&self) -> Result<()> {
+        let (rho, ux, uy) = (self.rho(), self.ux(), self.uy());
+        let fail = |i: usize, j: usize, quantity: &str, value: f64| Error::Health {
+            step: self.steps,
+            i,
+            j,
+            quantity: quantity.into(),
+            value,
+        };
+        let c_s = lbrmt_kernels::d2q9::CS2.sqrt();
+        for j in 0..self.ny() {
+            let (r, u, v) = (rho.row(j), ux.row(j), uy.row(j));
+            for i in 0..self.nx() {
+                if !(r[i].is_finite() && r[i] > 0.0) {
+                    return Err(fail(i, j, "density", r[i]));
+                }
+                if !u[i].is_finite() {
+                    return Err(fail(i, j, "velocity x", u[i]));
+                }
+                if !v[i].is_finite() {
+                    return Err(fail(i, j, "velocity y", v[i]));
+                }
+                let mach = u[i].hypot(v[i]) / c_s;
+                if mach > crate::units::MAX_MACH {
+                    return Err(fail(i, j, "lattice Mach number", mach));
+                }
+            }
+        }
+        let domain = self.domain();
+        for (k, solid) in self.solids.iter().enumerate() {
+            if let Solid::Windowed(w) = solid
+                && let Some(((i, j), det)) = w.smallest_det(&domain)
+                && (det.is_nan() || det <= 0.0)
+            {
+                return Err(fail(i, j, &format!("bodies[{k}] J = 1/det ∇ξ"), 1.0 / det));
+            }
+        }
+        Ok(())
+    }
+
     /// The domain's boundaries.
     pub fn boundaries(&self) -> Boundaries {
         self.boundaries

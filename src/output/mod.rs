@@ -248,6 +248,66 @@ impl RunOutput {
         })
     }
 
+    /// Reopens the run directory `dir` to continue from `step`: the series and the
+    /// diagnostics keep what was written up to `step` and drop anything after it (a run
+    /// that died after its last checkpoint), so no frame is listed twice.
+    pub fn reopen(
+        dir: &Path,
+        units: Units,
+        bodies: usize,
+        grid_spacing: f64,
+        step: u64,
+    ) -> Result<Self> {
+        let pvd = dir.join("frames.pvd");
+        let text = std::fs::read_to_string(&pvd).map_err(|e| output_error(&pvd, e))?;
+        let attr = |line: &str, key: &str| -> Option<String> {
+            let k = format!("{key}=\"");
+            let start = line.find(&k)? + k.len();
+            Some(line[start..start + line[start..].find('"')?].to_string())
+        };
+        let mut frames = Vec::new();
+        for line in text.lines().filter(|l| l.contains("<DataSet")) {
+            let (Some(time), Some(file)) = (attr(line, "timestep"), attr(line, "file")) else {
+                return Err(output_error(&pvd, format!("cannot read the line {line:?}")));
+            };
+            let frame_step: Option<u64> = file
+                .strip_prefix("frame_")
+                .and_then(|f| f.strip_suffix(".vti"))
+                .and_then(|n| n.parse().ok());
+            let time: f64 = time
+                .parse()
+                .map_err(|_| output_error(&pvd, format!("the time {time:?} is not a number")))?;
+            if frame_step.is_some_and(|s| s <= step) {
+                frames.push((time, file));
+            }
+        }
+        let path = dir.join("diagnostics.csv");
+        let text = std::fs::read_to_string(&path).map_err(|e| output_error(&path, e))?;
+        let mut kept = String::new();
+        for (n, line) in text.lines().enumerate() {
+            let row_step: Option<u64> = line.split(',').next().and_then(|v| v.parse().ok());
+            if n == 0 || row_step.is_some_and(|s| s <= step) {
+                kept.push_str(line);
+                kept.push('\n');
+            }
+        }
+        if !kept.starts_with(&diagnostics_header(bodies)) {
+            return Err(output_error(&path, "its header is not this case's"));
+        }
+        std::fs::write(&path, &kept).map_err(|e| output_error(&path, e))?;
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(|e| output_error(&path, e))?;
+        Ok(RunOutput {
+            dir: dir.to_path_buf(),
+            units,
+            frames,
+            csv: std::io::BufWriter::new(file),
+            grid_spacing,
+        })
+    }
+
     /// The run directory.
     pub fn dir(&self) -> &Path {
         &self.dir

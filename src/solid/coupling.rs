@@ -106,6 +106,24 @@ pub(crate) fn fill_velocity_halo(a: &mut [f64], s: Shape, b: &Boundaries, c: usi
 }
 
 impl SolidState {
+    /// The state a checkpoint needs: d and the previous step's velocity.
+    pub fn save(&self, e: &mut crate::checkpoint::Encoder) {
+        for c in 0..2 {
+            e.f64s(&self.d[c]);
+            e.f64s(&self.previous_u[c]);
+        }
+    }
+
+    /// Reads what [`SolidState::save`] wrote.
+    pub fn load(&mut self, d: &mut crate::checkpoint::Decoder) -> crate::error::Result<()> {
+        let n = self.shape.len();
+        for c in 0..2 {
+            self.d[c] = d.f64s("a body's displacement", Some(n))?;
+            self.previous_u[c] = d.f64s("a body's previous velocity", Some(n))?;
+        }
+        Ok(())
+    }
+
     /// The state of `body` on a grid of `shape`, with `u` the initial reported velocity.
     pub fn new(body: &Body, shape: Shape, u: [&[f64]; 2]) -> Self {
         let mut d = [zeros(shape), zeros(shape)];

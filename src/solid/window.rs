@@ -790,6 +790,61 @@ impl WindowedBody {
         })
     }
 
+    /// The state a checkpoint needs: the window's place and size, d, φ, the layers and
+    /// the previous step's velocity over the window and its ring.
+    pub fn save(&self, e: &mut crate::checkpoint::Encoder) {
+        for axis in 0..2 {
+            e.isize(self.origin[axis]);
+            e.usize(self.size[axis]);
+        }
+        e.f64s(&self.d[0]);
+        e.f64s(&self.d[1]);
+        e.f64s(&self.phi);
+        e.bytes(&self.layer);
+        e.f64s(&self.previous_u[0]);
+        e.f64s(&self.previous_u[1]);
+    }
+
+    /// Reads what [`WindowedBody::save`] wrote.
+    pub fn load(&mut self, domain: &Domain, d: &mut crate::checkpoint::Decoder) -> Result<()> {
+        let mut origin = [0; 2];
+        let mut size = [0; 2];
+        for axis in 0..2 {
+            origin[axis] = d.isize("a window's origin")?;
+            size[axis] = d.usize("a window's size")?;
+            let n = domain.extent(axis);
+            let fits = if self.span[axis] {
+                origin[axis] == -SPAN_IMAGES && size[axis] as isize == n + 2 * SPAN_IMAGES
+            } else if domain.periodic(axis) {
+                size[axis] as isize <= n
+            } else {
+                origin[axis] >= 0 && origin[axis] + size[axis] as isize <= n
+            };
+            if !fits || size[axis] == 0 {
+                return Err(Error::Checkpoint(format!(
+                    "body {}'s window (origin {}, size {}) along axis {axis} does not fit this domain",
+                    self.index, origin[axis], size[axis]
+                )));
+            }
+        }
+        let nodes = size[0] * size[1];
+        let ring = (size[0] + 2 * RING as usize) * (size[1] + 2 * RING as usize);
+        let dx = d.f64s("a body's displacement", Some(nodes))?;
+        let dy = d.f64s("a body's displacement", Some(nodes))?;
+        let phi = d.f64s("a body's level set", Some(nodes))?;
+        let layer = d.bytes("a body's layers", Some(nodes))?;
+        let ux = d.f64s("a body's previous velocity", Some(ring))?;
+        let uy = d.f64s("a body's previous velocity", Some(ring))?;
+        self.origin = origin;
+        self.size = size;
+        self.d = [dx, dy];
+        self.phi = phi;
+        self.layer = layer;
+        self.previous_u = [ux, uy];
+        self.find_walls(domain);
+        Ok(())
+    }
+
     /// d and φ of the nodes that have d, written at their grid nodes (`j * nx + i`).
     pub fn write_fields(&self, domain: &Domain, d: [&mut [f64]; 2], phi: &mut [f64]) {
         let [dx, dy] = d;
@@ -852,6 +907,42 @@ impl WindowedBody {
             }
         }
         total
+    }
+
+    /// The solid node (grid i, j) with the smallest det ∇ξ = 1/J, and that value, over
+    /// the nodes whose centred stencil has d; `None` if there is none.
+    pub fn smallest_det(&self, domain: &Domain) -> Option<((usize, usize), f64)> {
+        let [w, h] = self.size;
+        let has = |k: usize| self.layer[k] != NO_LAYER;
+        let mut best: Option<(usize, f64)> = None;
+        for b in 1..h.saturating_sub(1) {
+            for a in 1..w.saturating_sub(1) {
+                let k = b * w + a;
+                if self.layer[k] != 0
+                    || !self.owned(k)
+                    || !(has(k - 1) && has(k + 1) && has(k - w) && has(k + w))
+                {
+                    continue;
+                }
+                let grad = |c: usize| {
+                    [
+                        0.5 * (self.d[c][k + 1] - self.d[c][k - 1]),
+                        0.5 * (self.d[c][k + w] - self.d[c][k - w]),
+                    ]
+                };
+                let (gx, gy) = (grad(0), grad(1));
+                let det = (1.0 - gx[0]) * (1.0 - gy[1]) - gx[1] * gy[0];
+                if best.is_none_or(|(_, v)| det < v || det.is_nan()) {
+                    best = Some((k, det));
+                }
+            }
+        }
+        let (k, det) = best?;
+        let (i, j) = domain.node(
+            self.origin[0] + (k % w) as isize,
+            self.origin[1] + (k / w) as isize,
+        )?;
+        Some(((i as usize, j as usize), det))
     }
 
     /// Nodes with φ < 0: the body's area to within its perimeter's staircase.
