@@ -1,18 +1,30 @@
 //! lbrmt: 2D fluid–structure interaction with the lattice-Boltzmann reference map
-//! technique (LB-RMT) on one fixed grid. See `SPEC.md` for what is computed.
+//! technique (LB-RMT) on one fixed grid: a D2Q9 lattice Boltzmann fluid and soft
+//! neo-Hookean bodies whose stress enters the fluid as a force density. See `SPEC.md`
+//! for what is computed.
 //!
-//! So far: the D2Q9 BGK fluid with Guo forcing, computed by the scalar reference passes
-//! of [`lbrmt_kernels::reference`], with periodic, bounce-back and moving-wall boundaries.
+//! - Build a [`Simulation`] from a [`Config`] in lattice units, or from a case in
+//!   physical units ([`scenario::Case`], a preset or a TOML string) through
+//!   [`scenario::Case::simulation`].
+//! - Step it with [`Simulation::run`] or [`Simulation::try_run`] (which returns a body's
+//!   failure); change the driving force with [`Simulation::set_forcing`] and an anchor
+//!   with [`Simulation::set_anchor`] between steps.
+//! - Read ρ, u and the force as borrowed [`Grid`]s (row slices, or the raw array with
+//!   its stride), the bodies' d and φ with [`Simulation::body_fields`].
+//! - Choose the kernel ([`Config::kernel`], see [`Variant`]) and the threads
+//!   ([`Config::threads`]); results do not depend on the thread count.
+//! - Link it from C: [`ffi`] and `src/ffi/lbrmt.h`.
 //!
 //! ```
-//! use lbrmt::{Boundaries, Config, Forcing, Simulation};
+//! use lbrmt::scenario::Case;
 //!
-//! let mut config = Config::new(8, 16, 0.8);
-//! config.boundaries = Boundaries::channel();
-//! config.forcing = Forcing::Uniform([1e-6, 0.0]);
-//! let mut sim = Simulation::new(config)?;
-//! sim.run(100);
-//! assert!(sim.ux().at(4, 8) > 0.0);
+//! let text = lbrmt::scenario::preset("sheet")?.to_toml(); // or a file of your own
+//! let mut sim = Case::from_toml(&text)?.simulation()?;
+//! sim.try_run(100)?;
+//! let ux = sim.ux();
+//! assert!(ux.row(50).iter().all(|&u| u > 0.0)); // the channel flows to +x
+//! let (area, centroid) = sim.body_area_and_centroid(0).expect("the sheet");
+//! assert!((area - 600.0).abs() < 10.0 && centroid[0] > 60.0);
 //! # Ok::<(), lbrmt::Error>(())
 //! ```
 
@@ -24,6 +36,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod convergence;
 pub mod error;
+pub mod ffi;
 pub mod info;
 pub mod lattice;
 pub mod output;

@@ -517,6 +517,11 @@ impl Case {
         toml::from_str(text).map_err(|e| Error::CaseFile(e.to_string().trim_end().to_string()))
     }
 
+    /// The simulation of this case, at step 0 (the checks of [`Case::resolve`] first).
+    pub fn simulation(&self) -> Result<crate::Simulation> {
+        crate::Simulation::new(self.resolve()?.config)
+    }
+
     /// The case as TOML.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a case serialises")

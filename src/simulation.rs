@@ -63,6 +63,13 @@ impl<'a> Grid<'a> {
             .collect()
     }
 
+    /// The whole array the view reads, without a copy: node (i, j) is
+    /// `data[first + j * stride + i]` (the rest is halo and padding). Borrowed from the
+    /// simulation, so valid until it next steps.
+    pub fn raw(&self) -> (&'a [f64], usize, usize) {
+        (self.data, self.shape.idx(0, 0), self.shape.stride)
+    }
+
     /// Sum over the interior nodes.
     pub fn sum(&self) -> f64 {
         (0..self.shape.ny)
@@ -608,6 +615,47 @@ impl Simulation {
     /// The domain's boundaries.
     pub fn boundaries(&self) -> Boundaries {
         self.boundaries
+    }
+
+    /// Replaces body `k`'s anchor (e.g. to prescribe its angle step by step from
+    /// outside: an anchor whose `amplitude` and `period` give the angle wanted); `None`
+    /// frees the body.
+    pub fn set_anchor(&mut self, k: usize, anchor: Option<crate::solid::Anchor>) -> Result<()> {
+        if let Some(a) = anchor {
+            let name = |f: &str| format!("bodies[{k}].anchor.{f}");
+            for (field, v, positive) in [
+                ("center[0]", a.center[0], false),
+                ("center[1]", a.center[1], false),
+                ("radius", a.radius, true),
+                ("amplitude", a.amplitude, false),
+                ("period", a.period, true),
+            ] {
+                if !v.is_finite() || (positive && v <= 0.0) {
+                    let allowed = if positive {
+                        "must be a finite number > 0"
+                    } else {
+                        "must be finite"
+                    };
+                    return Err(Error::out_of_range(name(field), v, allowed));
+                }
+            }
+        }
+        match self.solids.get_mut(k) {
+            Some(Solid::Windowed(w)) => {
+                w.set_anchor(anchor);
+                Ok(())
+            }
+            Some(Solid::Whole(_)) => Err(Error::out_of_range(
+                format!("bodies[{k}].anchor"),
+                "given",
+                "a body that fills the domain cannot be anchored",
+            )),
+            None => Err(Error::out_of_range(
+                "body",
+                k,
+                format!("there are {} bodies", self.solids.len()),
+            )),
+        }
     }
 
     /// The number of bodies.

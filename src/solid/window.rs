@@ -790,6 +790,11 @@ impl WindowedBody {
         })
     }
 
+    /// Replaces the anchor.
+    pub fn set_anchor(&mut self, anchor: Option<super::Anchor>) {
+        self.anchor = anchor;
+    }
+
     /// The state a checkpoint needs: the window's place and size, d, φ, the layers and
     /// the previous step's velocity over the window and its ring.
     pub fn save(&self, e: &mut crate::checkpoint::Encoder) {
