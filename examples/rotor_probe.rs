@@ -4,7 +4,11 @@
 //! With φ kept as φ₀(ξ) in the band it stopped at step 4 095, at the reversal (θ = π),
 //! where the bent tips stretch the map so much that φ no longer rises across the band;
 //! with the band's φ a distance (src/solid/reinit.rs) it passes, and stops near step
-//! 7 250, when the curled tips, one or two nodes thick, break up.
+//! 7 300, when the curled tips, one or two nodes thick, break up. It prints the range of
+//! J = 1/det ∇ξ over the solid: it leaves 1 by far (0.46 to 5.6 near the pivot by step
+//! 4 000, up to 15 at a tip by 6 750) although the LB velocity is nearly divergence-free,
+//! so the map's advection, not the fluid, is what drifts under large deformation.
+//! `EVERY=250` prints more often.
 use lbrmt::{Anchor, Body, BodyShape, Boundaries, Config, Simulation};
 
 fn main() {
@@ -31,9 +35,34 @@ fn main() {
     config.bodies = vec![body];
     let mut sim = Simulation::new(config).expect("the rotor case");
     while sim.steps() < 8000 {
-        sim.run(500);
+        sim.run(std::env::var("EVERY").ok().and_then(|v| v.parse().ok()).unwrap_or(500));
         let (area, _) = sim.body_area_and_centroid(0).expect("a body with a shape");
         let stress = sim.body_max_stress(0).expect("a body").unwrap_or(f64::NAN);
+        // J = 1 / det ∇ξ over the solid nodes whose 4 neighbours have d.
+        let f = sim.body_fields(0).expect("a body with a shape");
+        let (nx, ny) = (sim.nx(), sim.ny());
+        let (mut jmin, mut jmax, mut at, mut at_max) = (f64::INFINITY, 0.0f64, (0, 0), (0, 0));
+        for j in 1..ny - 1 {
+            for i in 1..nx - 1 {
+                let k = j * nx + i;
+                let d = &f.displacement;
+                if !(f.level_set[k] < 0.0) || [k - 1, k + 1, k - nx, k + nx].iter().any(|&n| d[0][n].is_nan()) {
+                    continue;
+                }
+                let g = |c: usize| [0.5 * (d[c][k + 1] - d[c][k - 1]), 0.5 * (d[c][k + nx] - d[c][k - nx])];
+                let (gx, gy) = (g(0), g(1));
+                let jac = 1.0 / ((1.0 - gx[0]) * (1.0 - gy[1]) - gx[1] * gy[0]);
+                if jac < jmin {
+                    jmin = jac;
+                    at = (i, j);
+                }
+                if jac > jmax {
+                    jmax = jac;
+                    at_max = (i, j);
+                }
+            }
+        }
+        println!("          J in [{jmin:.3} at {at:?}, {jmax:.3} at {at_max:?}]");
         println!(
             "step {:>5}: area {area:.1}, max |Hσ| {:.2} G",
             sim.steps(),
