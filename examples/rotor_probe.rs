@@ -35,7 +35,12 @@ fn main() {
     config.bodies = vec![body];
     let mut sim = Simulation::new(config).expect("the rotor case");
     while sim.steps() < 8000 {
-        sim.run(std::env::var("EVERY").ok().and_then(|v| v.parse().ok()).unwrap_or(500));
+        sim.run(
+            std::env::var("EVERY")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(500),
+        );
         let (area, _) = sim.body_area_and_centroid(0).expect("a body with a shape");
         let stress = sim.body_max_stress(0).expect("a body").unwrap_or(f64::NAN);
         // J = 1 / det ∇ξ over the solid nodes whose 4 neighbours have d.
@@ -46,10 +51,19 @@ fn main() {
             for i in 1..nx - 1 {
                 let k = j * nx + i;
                 let d = &f.displacement;
-                if !(f.level_set[k] < 0.0) || [k - 1, k + 1, k - nx, k + nx].iter().any(|&n| d[0][n].is_nan()) {
+                if !(f.level_set[k] < 0.0)
+                    || [k - 1, k + 1, k - nx, k + nx]
+                        .iter()
+                        .any(|&n| d[0][n].is_nan())
+                {
                     continue;
                 }
-                let g = |c: usize| [0.5 * (d[c][k + 1] - d[c][k - 1]), 0.5 * (d[c][k + nx] - d[c][k - nx])];
+                let g = |c: usize| {
+                    [
+                        0.5 * (d[c][k + 1] - d[c][k - 1]),
+                        0.5 * (d[c][k + nx] - d[c][k - nx]),
+                    ]
+                };
                 let (gx, gy) = (g(0), g(1));
                 let jac = 1.0 / ((1.0 - gx[0]) * (1.0 - gy[1]) - gx[1] * gy[0]);
                 if jac < jmin {

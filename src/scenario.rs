@@ -468,30 +468,33 @@ pub const MAX_STEPS: u64 = 10_000_000_000;
 /// The fewest nodes a body may measure across its bounding box.
 pub const MIN_BODY_NODES: f64 = 4.0;
 
-fn shape_box(shape: &ShapeSpec) -> Option<([f64; 2], [f64; 2])> {
-    let around =
-        |c: &[f64; 2], hx: f64, hy: f64| Some(([c[0] - hx, c[1] - hy], [c[0] + hx, c[1] + hy]));
-    match shape {
-        ShapeSpec::WholeDomain => None,
-        ShapeSpec::Rectangle { center, size } => around(center, size[0] / 2.0, size[1] / 2.0),
-        ShapeSpec::Disc { center, radius } => around(center, *radius, *radius),
-        ShapeSpec::Star {
-            center, tip_radius, ..
-        } => around(center, *tip_radius, *tip_radius),
-        ShapeSpec::Polygon { vertices } => {
-            let fold = |f: fn(f64, f64) -> f64, start: f64, k: usize| {
-                vertices.iter().map(|v| v[k]).fold(start, f)
-            };
-            Some((
-                [
-                    fold(f64::min, f64::INFINITY, 0),
-                    fold(f64::min, f64::INFINITY, 1),
-                ],
-                [
-                    fold(f64::max, f64::NEG_INFINITY, 0),
-                    fold(f64::max, f64::NEG_INFINITY, 1),
-                ],
-            ))
+impl ShapeSpec {
+    /// The shape with every length mapped by `length` (metres to nodes, say).
+    fn body_shape(&self, length: impl Fn(f64) -> f64) -> BodyShape {
+        let p = |v: &[f64; 2]| [length(v[0]), length(v[1])];
+        match self {
+            ShapeSpec::WholeDomain => BodyShape::WholeDomain,
+            ShapeSpec::Rectangle { center, size } => BodyShape::Rectangle {
+                center: p(center),
+                width: length(size[0]),
+                height: length(size[1]),
+            },
+            ShapeSpec::Disc { center, radius } => BodyShape::Disc {
+                center: p(center),
+                radius: length(*radius),
+            },
+            ShapeSpec::Star {
+                center,
+                tip_radius,
+                valley_radius,
+            } => BodyShape::Star {
+                center: p(center),
+                tip_radius: length(*tip_radius),
+                valley_radius: length(*valley_radius),
+            },
+            ShapeSpec::Polygon { vertices } => BodyShape::Polygon {
+                vertices: vertices.iter().map(p).collect(),
+            },
         }
     }
 }
@@ -761,7 +764,7 @@ impl Case {
                 }
             }
             largest_g = Some(largest_g.map_or(g, |m: f64| m.max(g)));
-            if let Some((lo, hi)) = shape_box(&b.shape) {
+            if let Some((lo, hi)) = b.shape.body_shape(|v| v).bounding_box() {
                 let thinnest = (hi[0] - lo[0]).min(hi[1] - lo[1]) / d.dx;
                 if thinnest < MIN_BODY_NODES {
                     return Err(Error::out_of_range(
@@ -777,30 +780,7 @@ impl Case {
             body.tau = b.tau;
             body.band_layers = b.band_layers;
             let p = |v: [f64; 2]| [units.length(v[0]), units.length(v[1])];
-            body.shape = match &b.shape {
-                ShapeSpec::WholeDomain => BodyShape::WholeDomain,
-                ShapeSpec::Rectangle { center, size } => BodyShape::Rectangle {
-                    center: p(*center),
-                    width: units.length(size[0]),
-                    height: units.length(size[1]),
-                },
-                ShapeSpec::Disc { center, radius } => BodyShape::Disc {
-                    center: p(*center),
-                    radius: units.length(*radius),
-                },
-                ShapeSpec::Star {
-                    center,
-                    tip_radius,
-                    valley_radius,
-                } => BodyShape::Star {
-                    center: p(*center),
-                    tip_radius: units.length(*tip_radius),
-                    valley_radius: units.length(*valley_radius),
-                },
-                ShapeSpec::Polygon { vertices } => BodyShape::Polygon {
-                    vertices: vertices.iter().map(|v| p(*v)).collect(),
-                },
-            };
+            body.shape = b.shape.body_shape(|v| units.length(v));
             if let Some(a) = b.anchor {
                 let center = match &b.shape {
                     ShapeSpec::Rectangle { center, .. }

@@ -622,23 +622,7 @@ impl Simulation {
     /// frees the body.
     pub fn set_anchor(&mut self, k: usize, anchor: Option<crate::solid::Anchor>) -> Result<()> {
         if let Some(a) = anchor {
-            let name = |f: &str| format!("bodies[{k}].anchor.{f}");
-            for (field, v, positive) in [
-                ("center[0]", a.center[0], false),
-                ("center[1]", a.center[1], false),
-                ("radius", a.radius, true),
-                ("amplitude", a.amplitude, false),
-                ("period", a.period, true),
-            ] {
-                if !v.is_finite() || (positive && v <= 0.0) {
-                    let allowed = if positive {
-                        "must be a finite number > 0"
-                    } else {
-                        "must be finite"
-                    };
-                    return Err(Error::out_of_range(name(field), v, allowed));
-                }
-            }
+            a.validate(&format!("bodies[{k}].anchor"))?;
         }
         match self.solids.get_mut(k) {
             Some(Solid::Windowed(w)) => {

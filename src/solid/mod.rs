@@ -51,6 +51,27 @@ pub struct Anchor {
 pub const ANCHOR_STIFFNESS: f64 = 0.01;
 
 impl Anchor {
+    /// Refuses non-finite values and a radius or period ≤ 0, naming `prefix.field`.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        for (field, v, positive) in [
+            ("center[0]", self.center[0], false),
+            ("center[1]", self.center[1], false),
+            ("radius", self.radius, true),
+            ("amplitude", self.amplitude, false),
+            ("period", self.period, true),
+        ] {
+            if !v.is_finite() || (positive && v <= 0.0) {
+                let allowed = if positive {
+                    "must be a finite number > 0"
+                } else {
+                    "must be finite"
+                };
+                return Err(Error::out_of_range(format!("{prefix}.{field}"), v, allowed));
+            }
+        }
+        Ok(())
+    }
+
     /// θ at step `t`.
     pub fn angle(&self, t: f64) -> f64 {
         self.amplitude * (1.0 - (2.0 * std::f64::consts::PI * t / self.period).cos())
@@ -121,22 +142,7 @@ pub(crate) fn validate(bodies: &[Body], boundaries: &Boundaries, nodes: usize) -
             check_tau(&name("tau"), tau)?;
         }
         if let Some(a) = body.anchor {
-            for (field, v, positive) in [
-                ("anchor.center[0]", a.center[0], false),
-                ("anchor.center[1]", a.center[1], false),
-                ("anchor.radius", a.radius, true),
-                ("anchor.amplitude", a.amplitude, false),
-                ("anchor.period", a.period, true),
-            ] {
-                if !v.is_finite() || (positive && v <= 0.0) {
-                    let allowed = if positive {
-                        "must be a finite number > 0"
-                    } else {
-                        "must be finite"
-                    };
-                    return Err(Error::out_of_range(name(field), v, allowed));
-                }
-            }
+            a.validate(&name("anchor"))?;
             if body.shape == BodyShape::WholeDomain {
                 return Err(Error::out_of_range(
                     name("anchor"),

@@ -900,18 +900,24 @@ impl WindowedBody {
                 {
                     continue;
                 }
-                let grad = |c: usize| {
-                    [
-                        0.5 * (self.d[c][k + 1] - self.d[c][k - 1]),
-                        0.5 * (self.d[c][k + w] - self.d[c][k - w]),
-                    ]
-                };
-                let (gx, gy) = (grad(0), grad(1));
-                let det = (1.0 - gx[0]) * (1.0 - gy[1]) - gx[1] * gy[0];
-                total += weight * det;
+                total += weight * self.map_determinant(k);
             }
         }
         total
+    }
+
+    /// det ∇ξ = det(I − ∇d) at node `k` by centred differences (its four neighbours must
+    /// have d): 1/J.
+    fn map_determinant(&self, k: usize) -> f64 {
+        let w = self.size[0];
+        let grad = |c: usize| {
+            [
+                0.5 * (self.d[c][k + 1] - self.d[c][k - 1]),
+                0.5 * (self.d[c][k + w] - self.d[c][k - w]),
+            ]
+        };
+        let (gx, gy) = (grad(0), grad(1));
+        (1.0 - gx[0]) * (1.0 - gy[1]) - gx[1] * gy[0]
     }
 
     /// The solid node (grid i, j) with the smallest det ∇ξ = 1/J, and that value, over
@@ -929,14 +935,7 @@ impl WindowedBody {
                 {
                     continue;
                 }
-                let grad = |c: usize| {
-                    [
-                        0.5 * (self.d[c][k + 1] - self.d[c][k - 1]),
-                        0.5 * (self.d[c][k + w] - self.d[c][k - w]),
-                    ]
-                };
-                let (gx, gy) = (grad(0), grad(1));
-                let det = (1.0 - gx[0]) * (1.0 - gy[1]) - gx[1] * gy[0];
+                let det = self.map_determinant(k);
                 if best.is_none_or(|(_, v)| det < v || det.is_nan()) {
                     best = Some((k, det));
                 }
