@@ -51,7 +51,8 @@ fn main() {
             for i in 1..nx - 1 {
                 let k = j * nx + i;
                 let d = &f.displacement;
-                if !(f.level_set[k] < 0.0)
+                if f.level_set[k].is_nan()
+                    || f.level_set[k] >= 0.0
                     || [k - 1, k + 1, k - nx, k + nx]
                         .iter()
                         .any(|&n| d[0][n].is_nan())

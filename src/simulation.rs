@@ -582,10 +582,14 @@ impl Simulation {
             value,
         };
         let c_s = lbrmt_kernels::d2q9::CS2.sqrt();
+        // The worst node, not the first in scan order: a blow-up spreads from where it
+        // starts, and the start is what the user needs.
+        let mut lowest = (f64::INFINITY, 0, 0);
+        let mut fastest = (0.0f64, 0, 0);
         for j in 0..self.ny() {
             let (r, u, v) = (rho.row(j), ux.row(j), uy.row(j));
             for i in 0..self.nx() {
-                if !(r[i].is_finite() && r[i] > 0.0) {
+                if !r[i].is_finite() {
                     return Err(fail(i, j, "density", r[i]));
                 }
                 if !u[i].is_finite() {
@@ -594,11 +598,20 @@ impl Simulation {
                 if !v[i].is_finite() {
                     return Err(fail(i, j, "velocity y", v[i]));
                 }
+                if r[i] < lowest.0 {
+                    lowest = (r[i], i, j);
+                }
                 let mach = u[i].hypot(v[i]) / c_s;
-                if mach > crate::units::MAX_MACH {
-                    return Err(fail(i, j, "lattice Mach number", mach));
+                if mach > fastest.0 {
+                    fastest = (mach, i, j);
                 }
             }
+        }
+        if lowest.0 <= 0.0 {
+            return Err(fail(lowest.1, lowest.2, "density", lowest.0));
+        }
+        if fastest.0 > crate::units::MAX_MACH {
+            return Err(fail(fastest.1, fastest.2, "lattice Mach number", fastest.0));
         }
         let domain = self.domain();
         for (k, solid) in self.solids.iter().enumerate() {
