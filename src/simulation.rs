@@ -678,6 +678,50 @@ impl Simulation {
         Some(fields)
     }
 
+    /// [`Simulation::body_fields`] into the caller's arrays (`nx * ny` each, row-major),
+    /// without allocating: NaN where the body has no d.
+    pub fn copy_body_fields(
+        &self,
+        k: usize,
+        displacement: [&mut [f64]; 2],
+        level_set: &mut [f64],
+    ) -> Result<()> {
+        let n = self.nx() * self.ny();
+        for (name, len) in [
+            ("displacement[0]", displacement[0].len()),
+            ("displacement[1]", displacement[1].len()),
+            ("level_set", level_set.len()),
+        ] {
+            if len != n {
+                return Err(Error::out_of_range(
+                    format!("{name} (length)"),
+                    len,
+                    format!("must be nx × ny = {n}"),
+                ));
+            }
+        }
+        let Some(Solid::Windowed(w)) = self.solids.get(k) else {
+            return Err(Error::out_of_range(
+                "body",
+                k,
+                format!(
+                    "must be one of the {} bodies, with a shape",
+                    self.solids.len()
+                ),
+            ));
+        };
+        let [dx, dy] = displacement;
+        for v in dx
+            .iter_mut()
+            .chain(dy.iter_mut())
+            .chain(level_set.iter_mut())
+        {
+            *v = f64::NAN;
+        }
+        w.write_fields(&self.domain(), [dx, dy], level_set);
+        Ok(())
+    }
+
     /// The unwrapped positions of the nodes inside body `k` (φ < 0), if it has a shape.
     pub fn body_solid_positions(&self, k: usize) -> Option<Vec<[f64; 2]>> {
         match self.solids.get(k)? {

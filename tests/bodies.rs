@@ -335,3 +335,39 @@ fn set_forcing_drives_the_fluid_around_a_body() {
     let err = sim.set_forcing(&field).unwrap_err().to_string();
     assert!(err.contains("forcing") && err.contains("uniform"), "{err}");
 }
+
+/// The bodies' fields into the caller's arrays equal the allocating accessor's, and a
+/// wrong length or body is an error.
+#[test]
+fn body_fields_copy_into_caller_arrays() {
+    let mut config = Config::new(48, 32, 0.9);
+    let mut body = Body::whole_domain(1e-3, 3e-3);
+    body.shape = BodyShape::Disc {
+        center: [20.0, 16.0],
+        radius: 6.0,
+    };
+    config.bodies = vec![body];
+    let mut sim = Simulation::new(config).unwrap();
+    sim.run(5);
+    let n = 48 * 32;
+    let (mut dx, mut dy, mut phi) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    sim.copy_body_fields(0, [&mut dx, &mut dy], &mut phi)
+        .unwrap();
+    let owned = sim.body_fields(0).unwrap();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&phi), bits(&owned.level_set));
+    assert_eq!(bits(&dx), bits(&owned.displacement[0]));
+    assert!(phi.iter().any(|p| p.is_nan()) && phi.iter().any(|&p| p < 0.0));
+    let mut short = vec![0.0; n - 1];
+    let err = sim
+        .copy_body_fields(0, [&mut dx, &mut dy], &mut short)
+        .unwrap_err();
+    assert!(
+        err.to_string().contains("level_set (length) = 1535"),
+        "{err}"
+    );
+    assert!(
+        sim.copy_body_fields(1, [&mut dx, &mut dy], &mut phi)
+            .is_err()
+    );
+}
