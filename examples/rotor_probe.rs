@@ -8,7 +8,12 @@
 //! J = 1/det ∇ξ over the solid: it leaves 1 by far (0.46 to 5.6 near the pivot by step
 //! 4 000, up to 15 at a tip by 6 750) although the LB velocity is nearly divergence-free,
 //! so the map's advection, not the fluid, is what drifts under large deformation.
-//! `EVERY=250` prints more often.
+//! It also prints ∇·u and ρ near the pivot: the anchor's stiff pull compresses the LB
+//! fluid there (ρ within ±5 %, |∇·u| up to 1.5e-3 per step), yet J·ρ, which mass
+//! conservation keeps near 1 along trajectories, reaches 5: the map's J does not follow
+//! the fluid's mass balance where ∇·u oscillates. Neither WENO5 for the advection nor
+//! four Heun sub-steps per step changed J (tried, not kept). `EVERY=250` prints more
+//! often.
 use lbrmt::{Anchor, Body, BodyShape, Boundaries, Config, Simulation};
 
 fn main() {
@@ -77,6 +82,29 @@ fn main() {
                 }
             }
         }
+        let (ux, uy) = (sim.ux(), sim.uy());
+        let (mut dmax, mut dsum, mut dn) = (0.0f64, 0.0, 0);
+        for j in 35..65 {
+            for i in 135..165 {
+                let div = 0.5 * (ux.at(i + 1, j) - ux.at(i - 1, j))
+                    + 0.5 * (uy.at(i, j + 1) - uy.at(i, j - 1));
+                dmax = dmax.max(div.abs());
+                dsum += div;
+                dn += 1;
+            }
+        }
+        let rho = sim.rho();
+        let (mut rmin, mut rmax) = (f64::INFINITY, 0.0f64);
+        for j in 35..65 {
+            for i in 135..165 {
+                rmin = rmin.min(rho.at(i, j));
+                rmax = rmax.max(rho.at(i, j));
+            }
+        }
+        println!(
+            "          div u near the pivot: max {dmax:.2e}, mean {:.2e}; density in [{rmin:.4}, {rmax:.4}]",
+            dsum / dn as f64
+        );
         println!("          J in [{jmin:.3} at {at:?}, {jmax:.3} at {at_max:?}]");
         println!(
             "step {:>5}: area {area:.1}, max |Hσ| {:.2} G",
