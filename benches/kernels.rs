@@ -146,5 +146,31 @@ fn full_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, fused_kernels, full_step);
+/// The full coupled step of the `lbrmt bench --fsi` cases: `cargo bench -- fsi`.
+fn coupled_step(c: &mut Criterion) {
+    use lbrmt::bench::FsiCase;
+    let mut group = c.benchmark_group("fsi");
+    group
+        .sample_size(20)
+        .measurement_time(Duration::from_secs(5));
+    for case in FsiCase::ALL {
+        for threads in [1, 2] {
+            let mut sim = Simulation::new(case.config(true, threads, true)).expect("bench case");
+            sim.run(200); // past the start, so that the body deforms
+            group.throughput(Throughput::Elements((sim.nx() * sim.ny()) as u64));
+            let id = BenchmarkId::new(case.name(), format!("{threads}-threads"));
+            group.bench_function(id, |b| {
+                b.iter_custom(|iters| {
+                    let start = std::time::Instant::now();
+                    sim.run(iters);
+                    start.elapsed()
+                })
+            });
+            assert!(sim.failure().is_none(), "{:?}", sim.failure());
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, fused_kernels, full_step, coupled_step);
 criterion_main!(benches);
