@@ -185,3 +185,33 @@ fn a_run_that_cannot_write_its_outputs_fails_before_computing() {
         "{err}"
     );
 }
+
+/// Saving the state and loading it into a fresh simulation of the same case continues
+/// it bit for bit, for every preset: no body, a body filling the domain, bodies with
+/// shapes, at walls, anchored. (What the CLI's checkpoint adds around the state is
+/// covered above.)
+#[test]
+fn every_preset_continues_bit_for_bit_from_its_saved_state() {
+    for name in lbrmt::scenario::PRESETS {
+        let config = preset(name).unwrap().resolve().unwrap().config;
+        let state = |sim: &Simulation| {
+            let mut e = lbrmt::checkpoint::Encoder::default();
+            sim.save_state(&mut e);
+            e.into_bytes()
+        };
+        let mut straight = Simulation::new(config.clone()).unwrap();
+        straight.run(61);
+        let mut first = Simulation::new(config.clone()).unwrap();
+        first.run(30);
+        let saved = state(&first);
+        let mut resumed = Simulation::new(config).unwrap();
+        let mut d = lbrmt::checkpoint::Decoder::new(&saved);
+        resumed.load_state(&mut d).unwrap();
+        d.finish().unwrap();
+        resumed.run(31);
+        assert!(
+            state(&resumed) == state(&straight),
+            "{name}: the resumed state differs"
+        );
+    }
+}
