@@ -265,9 +265,6 @@ impl FsiCase {
                     width: 20.0,
                     height: 30.0,
                 };
-                // The SPEC's default of 5 layers is too thin for this sheet (the run
-                // stops at step 17 933 asking for more; tests/bodies.rs).
-                body.band_layers = Some(6);
                 (config, body)
             }
             FsiCase::CavityDisc => {

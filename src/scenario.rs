@@ -396,9 +396,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 bulk_modulus: 0.45,
                 density: None,
                 tau: None,
-                // The SPEC's default of 5 layers is too thin for this sheet
-                // (tests/bodies.rs: the run stops at step 17 933 asking for more).
-                band_layers: Some(6),
+                band_layers: None,
                 anchor: None,
             }];
             case

@@ -131,13 +131,12 @@ fn a_deforming_disc_exerts_no_net_force_on_a_periodic_box() {
 /// (60, 50) with G = 1e-4, κ = 3G. Over 25 000 steps mass is conserved to 1e-10 and the
 /// sheet travels downstream across the periodic edge.
 ///
-/// Its area: SPEC §7 asks for 2 %. Measured here +3.35 % (Σ H; +3.67 % in solid nodes),
-/// growing with the deformation; at twice the resolution and the same physical time
-/// (`cargo run --release --example sheet_probe 8 2`, 600 × 200, 100 000 steps) +1.23 %.
-/// It is the compressible solid (κ = 3G) dilating, not the interface drifting from the
-/// map: Σ H det(∇ξ), the area the body came from, stays within 0.05 % of the start
-/// (asserted to 0.5 % below). The dilation is not converged on the thesis's grid (max
-/// stress 1.85 G here, 1.47 G at 2×). The 4 % bound on Σ H guards against regressions.
+/// Its area: SPEC §7 asks for 2 %. Measured here +2.82 % (Σ H; +3.33 % in solid nodes),
+/// growing with the deformation. The LB density inside the sheet stays within 4e-5 of
+/// the outside's, so the fluid does not dilate: the advected map's J drifts (see the
+/// README's status). Σ H det(∇ξ), the area the body came from, stays within 0.3 % of the
+/// start (asserted to 0.5 % below): the level set and the map agree. The 4 % bound on
+/// Σ H guards against regressions; the SPEC's 2 % is not met.
 #[test]
 fn the_sheet_is_carried_downstream_across_the_periodic_edge() {
     let (nx, ny, tau) = (300, 100, 1.0);
@@ -154,9 +153,8 @@ fn the_sheet_is_carried_downstream_across_the_periodic_edge() {
         width: 20.0,
         height: 30.0,
     };
-    // The sheet stretches strongly: the default band (ceil(w) + 3 = 5 layers) stops the
-    // run at step 17 933 with the error asking for a wider one; 6 suffice.
-    body.band_layers = Some(6);
+    // The default band (ceil(w) + 3 = 5 layers): since the band's φ is a distance it
+    // carries the stretched sheet (with φ₀(ξ) there it stopped at step 17 933).
     config.bodies = vec![body];
     let mut sim = Simulation::new(config).unwrap();
     let m0 = sim.total_mass();
