@@ -571,7 +571,7 @@ impl Simulation {
     /// Checks the state for what makes a run meaningless (cheap: one pass over the grid
     /// and the bodies' solid nodes): a non-finite or non-positive density, a non-finite
     /// velocity, a lattice Mach number above [`crate::units::MAX_MACH`], or J ≤ 0 in a
-    /// body with a shape. The error names the step, the node, the quantity and its value.
+    /// body. The error names the step, the node, the quantity and its value.
     pub fn health(&self) -> Result<()> {
         let (rho, ux, uy) = (self.rho(), self.ux(), self.uy());
         let fail = |i: usize, j: usize, quantity: &str, value: f64| Error::Health {
@@ -615,8 +615,11 @@ impl Simulation {
         }
         let domain = self.domain();
         for (k, solid) in self.solids.iter().enumerate() {
-            if let Solid::Windowed(w) = solid
-                && let Some(((i, j), det)) = w.smallest_det(&domain)
+            let smallest = match solid {
+                Solid::Windowed(w) => w.smallest_det(&domain),
+                Solid::Whole(s) => Some(s.smallest_det()),
+            };
+            if let Some(((i, j), det)) = smallest
                 && (det.is_nan() || det <= 0.0)
             {
                 return Err(fail(i, j, &format!("bodies[{k}] J = 1/det ∇ξ"), 1.0 / det));

@@ -215,3 +215,35 @@ fn every_preset_continues_bit_for_bit_from_its_saved_state() {
         );
     }
 }
+
+/// The health check sees a folded map: a body filling the domain whose displacement
+/// d_x = a sin(2πx/L) has a k > 1, so det ∇ξ = 1 − a k cos(kx) < 0 where cos ≈ 1.
+#[test]
+fn a_folded_body_fails_the_health_check_at_the_fold() {
+    let n = 32;
+    let k = 2.0 * std::f64::consts::PI / n as f64;
+    let a = 1.5 / k;
+    let mut config = lbrmt::Config::new(n, 4, 0.8);
+    config.boundaries = lbrmt::Boundaries::periodic();
+    let mut body = lbrmt::Body::whole_domain(1e-3, 3e-3);
+    body.initial_displacement = Some([
+        (0..n * 4)
+            .map(|m| a * (k * ((m % n) as f64 + 0.5)).sin())
+            .collect(),
+        vec![0.0; n * 4],
+    ]);
+    config.bodies = vec![body];
+    let sim = Simulation::new(config).unwrap();
+    let err = sim.health().unwrap_err().to_string();
+    assert!(err.contains("bodies[0] J = 1/det ∇ξ = -"), "{err}");
+    // The fold is where cos(kx) is largest: x = 0.5 or n − 0.5.
+    assert!(
+        err.contains("at node (0, ") || err.contains(&format!("at node ({}, ", n - 1)),
+        "{err}"
+    );
+    // An unfolded map passes.
+    let mut config = lbrmt::Config::new(n, 4, 0.8);
+    config.boundaries = lbrmt::Boundaries::periodic();
+    config.bodies = vec![lbrmt::Body::whole_domain(1e-3, 3e-3)];
+    assert!(Simulation::new(config).unwrap().health().is_ok());
+}

@@ -156,6 +156,35 @@ impl SolidState {
         [&self.d[0], &self.d[1]]
     }
 
+    /// The interior node with the smallest det ∇ξ = 1/J (centred differences, periodic
+    /// neighbours), and that value.
+    pub fn smallest_det(&self) -> ((usize, usize), f64) {
+        let s = self.shape;
+        let (nx, ny) = (s.nx as isize, s.ny as isize);
+        let at =
+            |c: usize, i: isize, j: isize| self.d[c][s.idx(i.rem_euclid(nx), j.rem_euclid(ny))];
+        let mut best = ((0, 0), f64::INFINITY);
+        for j in 0..ny {
+            for i in 0..nx {
+                let g = |c: usize| {
+                    [
+                        0.5 * (at(c, i + 1, j) - at(c, i - 1, j)),
+                        0.5 * (at(c, i, j + 1) - at(c, i, j - 1)),
+                    ]
+                };
+                let (gx, gy) = (g(0), g(1));
+                let det = (1.0 - gx[0]) * (1.0 - gy[1]) - gx[1] * gy[0];
+                if det < best.1 || det.is_nan() {
+                    best = ((i as usize, j as usize), det);
+                    if det.is_nan() {
+                        return best;
+                    }
+                }
+            }
+        }
+        best
+    }
+
     /// Steps 1–2: the filtered mid-step velocity ū = 1.5 u^(n−1) − 0.5 u^(n−2) from the
     /// last reported velocity `u`, then one Heun step of `∂t d = ū − (ū·∇) d`.
     pub fn advect(&mut self, u: [&[f64]; 2], boundaries: &Boundaries) {
