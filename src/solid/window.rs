@@ -109,6 +109,9 @@ struct Work {
     sy: [Vec<f64>; 3],
     force: [Vec<f64>; 2],
     flags: Vec<u8>,
+    /// `flags` belong to the current layers: the face pass and the next step's rates
+    /// share one computation.
+    flags_current: bool,
     /// The band's nodes, layer by layer.
     fronts: Vec<Vec<usize>>,
 }
@@ -223,6 +226,7 @@ impl WindowedBody {
 
     /// Copies the period's nodes onto their images along the spanned axes.
     fn refresh_images(&mut self) {
+        self.work.flags_current = false;
         let [w, h] = self.size;
         let images = SPAN_IMAGES as usize;
         for axis in 0..2 {
@@ -290,6 +294,7 @@ impl WindowedBody {
 
     /// Layers from φ and the band's d; checks that the outer layer carries no stress.
     fn extrapolate(&mut self, team: &Team) -> Result<()> {
+        self.work.flags_current = false;
         for (p, l) in self.phi.iter_mut().zip(&self.layer) {
             if *l == NO_LAYER {
                 *p = f64::INFINITY;
@@ -359,7 +364,10 @@ impl WindowedBody {
             v.resize(n, 0.0);
         }
         let ubar = [work.ubar[0].as_slice(), work.ubar[1].as_slice()];
-        stencil_flags(&self.layer, (w, h), &mut work.flags);
+        if !work.flags_current {
+            stencil_flags(&self.layer, (w, h), &mut work.flags);
+            work.flags_current = true;
+        }
         let (layer, flags) = (&self.layer, &work.flags);
         fn view<'a>(
             (w, h): (usize, usize),
@@ -604,6 +612,7 @@ impl WindowedBody {
 
     /// Re-creates the window at `origin` with `size`, keeping what overlaps.
     fn reframe(&mut self, origin: [isize; 2], size: [usize; 2]) {
+        self.work.flags_current = false;
         let nodes = size[0] * size[1];
         let mut d = [vec![0.0; nodes], vec![0.0; nodes]];
         let mut phi = vec![f64::INFINITY; nodes];
@@ -666,7 +675,11 @@ impl WindowedBody {
     ) -> Result<()> {
         let [w, h] = self.size;
         let mut work = std::mem::take(&mut self.work);
-        self.face_stress(team, &mut work.sx, &mut work.sy, &mut work.flags)?;
+        if !work.flags_current {
+            stencil_flags(&self.layer, (w, h), &mut work.flags);
+            work.flags_current = true;
+        }
+        self.face_stress(team, &mut work.sx, &mut work.sy, &work.flags)?;
         let this = &*self;
         let anchor = self.anchor.map(|a| (a, a.angle(time).sin_cos()));
         // Driving force removed where the body is, the anchor's pull: per node.
@@ -733,7 +746,9 @@ impl WindowedBody {
     /// The largest |Hσ| component over the faces.
     pub fn max_stress(&self) -> Result<f64> {
         let (mut sx, mut sy) = (Default::default(), Default::default());
-        self.face_stress(&Team::new(1), &mut sx, &mut sy, &mut Vec::new())?;
+        let mut flags = Vec::new();
+        stencil_flags(&self.layer, (self.size[0], self.size[1]), &mut flags);
+        self.face_stress(&Team::new(1), &mut sx, &mut sy, &flags)?;
         Ok(sx
             .iter()
             .chain(&sy)
@@ -748,13 +763,12 @@ impl WindowedBody {
         team: &Team,
         sx: &mut [Vec<f64>; 3],
         sy: &mut [Vec<f64>; 3],
-        flags: &mut Vec<u8>,
+        flags: &[u8],
     ) -> Result<()> {
         let [w, h] = self.size;
         for v in sx.iter_mut().chain(sy.iter_mut()) {
             v.resize(w * h, 0.0);
         }
-        stencil_flags(&self.layer, (w, h), flags);
         let view = View {
             w,
             h,
@@ -845,6 +859,7 @@ impl WindowedBody {
         self.d = [dx, dy];
         self.phi = phi;
         self.layer = layer;
+        self.work.flags_current = false;
         self.previous_u = [ux, uy];
         self.find_walls(domain);
         Ok(())
