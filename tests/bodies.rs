@@ -131,12 +131,11 @@ fn a_deforming_disc_exerts_no_net_force_on_a_periodic_box() {
 /// (60, 50) with G = 1e-4, κ = 3G. Over 25 000 steps mass is conserved to 1e-10 and the
 /// sheet travels downstream across the periodic edge.
 ///
-/// Its area: SPEC §7 asks for 2 %. Measured here +2.82 % (Σ H; +3.33 % in solid nodes),
-/// growing with the deformation. The LB density inside the sheet stays within 4e-5 of
-/// the outside's, so the fluid does not dilate: the advected map's J drifts (see the
-/// README's status). Σ H det(∇ξ), the area the body came from, stays within 0.3 % of the
-/// start (asserted to 0.5 % below): the level set and the map agree. The 4 % bound on
-/// Σ H guards against regressions; the SPEC's 2 % is not met.
+/// Its area stays within SPEC §7's 2 %: measured +0.72 % (Σ H). It was +2.82 % while the
+/// advection's stencils at solid nodes reached into the band, whose linear extrapolation
+/// of the curved d is first order there (see `passes::View::axis_mask`). Σ H det(∇ξ),
+/// the area the body came from, stays within 0.5 % of the start: the level set and the
+/// map agree.
 #[test]
 fn the_sheet_is_carried_downstream_across_the_periodic_edge() {
     let (nx, ny, tau) = (300, 100, 1.0);
@@ -188,7 +187,7 @@ fn the_sheet_is_carried_downstream_across_the_periodic_edge() {
         "the sheet should cross the periodic edge: centroid x {}",
         c[0]
     );
-    assert!((area / area0 - 1.0).abs() < 0.04, "area {area} vs {area0}");
+    assert!((area / area0 - 1.0).abs() < 0.02, "area {area} vs {area0}");
     let reference = sim.body_reference_area(0).unwrap();
     assert!(
         (reference / reference0 - 1.0).abs() < 5e-3,

@@ -28,7 +28,8 @@ pub(crate) struct View<'a> {
     pub flags: &'a [u8],
 }
 
-/// The node and the two either side of it along x and y have d: ENO2 needs no mask.
+/// The node and the two either side of it along x and y have d, and if the node is
+/// solid, they are all solid: ENO2 needs no mask.
 const FULL: u8 = 1;
 /// The node's 3 × 3 block has d: every face stencil stored at it is complete.
 const INNER: u8 = 2;
@@ -68,6 +69,20 @@ pub(crate) fn stencil_flags(layer: &[u8], (w, h): (usize, usize), flags: &mut Ve
                 && here & 4 != 0
                 && runs[k - 2 * w] & 1 != 0
                 && runs[k + 2 * w] & 1 != 0;
+            let full = full
+                && (layer[k] != 0
+                    || [
+                        k - 2,
+                        k - 1,
+                        k + 1,
+                        k + 2,
+                        k - 2 * w,
+                        k - w,
+                        k + w,
+                        k + 2 * w,
+                    ]
+                    .iter()
+                    .all(|&n| layer[n] == 0));
             flags[k] = (u8::from(inner) * INNER) | (u8::from(full) * FULL);
         }
     }
@@ -83,12 +98,59 @@ impl View<'_> {
             && self.layer[b as usize * self.w + a as usize] != NO_LAYER
     }
 
-    /// The rate at a node whose stencil lacks some d: ENO2 where it can, first order
-    /// where it cannot (SPEC §4 step 2).
+    #[inline]
+    fn solid(&self, a: isize, b: isize) -> bool {
+        self.has(a, b) && self.layer[b as usize * self.w + a as usize] == 0
+    }
+
+    /// Which of the five nodes along `axis` (offsets −2..2) ENO2 may use at node (a, b)
+    /// for the velocity component `u` along that axis.
+    ///
+    /// At a solid node, stencils that stay inside the body are preferred: a band value
+    /// is a linear extrapolation, off by O(h² ∂²d) wherever d is curved, so a difference
+    /// across the interface is only first order, and its error accumulates as the body
+    /// travels (the `sheet`'s area grew 2.8 % over 25 000 steps with every stencil
+    /// allowed, 0.7 % with this). The band is used where no 3-point stencil inside the
+    /// body exists. The centred stencil counts as inside only where the body also
+    /// holds the far downwind node: in thinner parts, dropping the upwind stencil
+    /// removes the dissipation that keeps them stable (the `rotor`'s tips blew up at
+    /// step 5 140 without this condition).
+    fn axis_mask(&self, (a, b): (isize, isize), axis: usize, u: f64) -> [bool; 5] {
+        let at = |o: usize| {
+            let off = o as isize - 2;
+            if axis == 0 {
+                (a + off, b)
+            } else {
+                (a, b + off)
+            }
+        };
+        let has = std::array::from_fn(|o| {
+            let (x, y) = at(o);
+            self.has(x, y)
+        });
+        if self.layer[b as usize * self.w + a as usize] != 0 {
+            return has;
+        }
+        let solid: [bool; 5] = std::array::from_fn(|o| {
+            let (x, y) = at(o);
+            self.solid(x, y)
+        });
+        let (upwind, far_downwind) = if u > 0.0 {
+            (solid[0] && solid[1], solid[4])
+        } else {
+            (solid[3] && solid[4], solid[0])
+        };
+        let centred = solid[1] && solid[3] && far_downwind;
+        if upwind || centred { solid } else { has }
+    }
+
+    /// The rate at a node whose stencil lacks some d or reaches out of the body: ENO2
+    /// where it can (see [`View::axis_mask`]), first order where it cannot (SPEC §4
+    /// step 2).
     fn masked_rate(&self, a: usize, b: usize, u: f64, v: f64) -> [f64; 2] {
         let (a, b) = (a as isize, b as isize);
-        let mask_x: [bool; 5] = std::array::from_fn(|o| self.has(a + o as isize - 2, b));
-        let mask_y: [bool; 5] = std::array::from_fn(|o| self.has(a, b + o as isize - 2));
+        let mask_x = self.axis_mask((a, b), 0, u);
+        let mask_y = self.axis_mask((a, b), 1, v);
         let at = |c: usize, aa: isize, bb: isize, m: bool| {
             if m {
                 self.d[c][bb as usize * self.w + aa as usize]
@@ -320,4 +382,137 @@ pub(crate) fn divergence(
             }
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A window of `w × 7` nodes whose columns `body` are solid (every row), with two
+    /// band layers either side; d_x = 0.01 a² + 0.1 a inside, and the same plus
+    /// `band_error` in the band, as if its extrapolation were off there.
+    fn strip(
+        w: usize,
+        body: std::ops::RangeInclusive<usize>,
+        band_error: f64,
+    ) -> (Vec<u8>, [Vec<f64>; 2]) {
+        let h = 7;
+        let (lo, hi) = (*body.start(), *body.end());
+        let mut layer = vec![NO_LAYER; w * h];
+        let mut dx = vec![0.0; w * h];
+        for k in 0..w * h {
+            let a = k % w;
+            let l = if body.contains(&a) {
+                0
+            } else if a + 2 >= lo && a < lo {
+                (lo - a) as u8
+            } else if a > hi && a <= hi + 2 {
+                (a - hi) as u8
+            } else {
+                continue;
+            };
+            layer[k] = l;
+            let x = a as f64;
+            dx[k] = 0.01 * x * x + 0.1 * x + if l == 0 { 0.0 } else { band_error };
+        }
+        (layer, [dx, vec![0.0; w * h]])
+    }
+
+    /// The x rate at node (a, 3) for ū = (u, 0), through the same path as [`rates`].
+    fn rate_x(w: usize, layer: &[u8], d: &[Vec<f64>; 2], a: usize, u: f64) -> f64 {
+        let mut flags = Vec::new();
+        stencil_flags(layer, (w, 7), &mut flags);
+        let view = View {
+            w,
+            h: 7,
+            d: [&d[0], &d[1]],
+            layer,
+            flags: &flags,
+        };
+        let n = w * 7;
+        let (mut rx, mut ry) = (vec![0.0; n], vec![0.0; n]);
+        let (ux, uy) = (vec![u; n], vec![0.0; n]);
+        rates(&Team::new(1), view, [&ux, &uy], [&mut rx, &mut ry]);
+        rx[3 * w + a]
+    }
+
+    #[test]
+    fn solid_nodes_difference_inside_the_body_where_a_stencil_fits_there() {
+        let (w, u) = (14, 0.02);
+        let exact = |a: usize| u * (1.0 - (0.02 * a as f64 + 0.1));
+        // A band error that flattens the second differences of the stencils reaching
+        // into the band (0.02 − 0.015), so that ENO2 alone would choose them.
+        let (layer, d) = strip(w, 4..=9, -0.015);
+        // Downwind edge (the band ahead): the upwind stencil lies inside.
+        for a in [8, 9] {
+            let r = rate_x(w, &layer, &d, a, u);
+            assert!(
+                (r - exact(a)).abs() < 1e-15,
+                "node {a}: {r} vs {}",
+                exact(a)
+            );
+        }
+        // Second node from the upwind edge: the centred stencil lies inside, and so
+        // does the node beyond it downwind.
+        let r = rate_x(w, &layer, &d, 5, u);
+        assert!((r - exact(5)).abs() < 1e-15, "node 5: {r} vs {}", exact(5));
+        // The upwind edge itself has no stencil inside: the band's error shows.
+        let r = rate_x(w, &layer, &d, 4, u);
+        assert!((r - exact(4)).abs() > 1e-5, "node 4: {r} vs {}", exact(4));
+        // Flow the other way: the mirror images.
+        let exact_back = |a: usize| -u * (1.0 - (0.02 * a as f64 + 0.1));
+        for (a, inside) in [(4, true), (5, true), (8, true), (9, false)] {
+            let r = rate_x(w, &layer, &d, a, -u);
+            assert_eq!(
+                (r - exact_back(a)).abs() < 1e-15,
+                inside,
+                "node {a}, u < 0: {r} vs {}",
+                exact_back(a)
+            );
+        }
+    }
+
+    #[test]
+    fn in_a_body_three_nodes_thick_the_centred_stencil_keeps_the_band() {
+        // The middle node's centred stencil is inside, but not the node beyond it
+        // downwind: ENO2 chooses among stencils with the band, as at any band node. A
+        // band error that flattens the upwind stencil's second difference (0.02 − 0.015)
+        // makes ENO2 choose it.
+        let (w, u) = (12, 0.02);
+        let (layer, clean) = strip(w, 4..=6, 0.0);
+        let (_, wrong) = strip(w, 4..=6, -0.015);
+        let (a, b) = (
+            rate_x(w, &layer, &clean, 5, u),
+            rate_x(w, &layer, &wrong, 5, u),
+        );
+        assert!((a - b).abs() > 1e-5, "{a} vs {b}: the band is not used");
+    }
+
+    #[test]
+    fn deep_nodes_take_the_lanes_and_agree_with_the_masked_path() {
+        let (w, u) = (16, 0.013);
+        let (layer, d) = strip(w, 3..=12, 0.5);
+        let mut flags = Vec::new();
+        stencil_flags(&layer, (w, 7), &mut flags);
+        let view = View {
+            w,
+            h: 7,
+            d: [&d[0], &d[1]],
+            layer: &layer,
+            flags: &flags,
+        };
+        for a in 2..w - 2 {
+            let k = 3 * w + a;
+            let full = flags[k] & FULL != 0;
+            let deep = (5..=10).contains(&a);
+            if layer[k] == 0 {
+                assert_eq!(full, deep, "node {a}");
+            }
+            if full {
+                let lanes = rate_x(w, &layer, &d, a, u);
+                let masked = view.masked_rate(a, 3, u, 0.0)[0];
+                assert_eq!(lanes.to_bits(), masked.to_bits(), "node {a}");
+            }
+        }
+    }
 }

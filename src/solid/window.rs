@@ -404,10 +404,24 @@ impl WindowedBody {
         }
         // Nodes beyond the band have rate 0, so their d (0) is unchanged.
         self.relabel(team, |l| l != NO_LAYER);
+        self.keep_far_band_fluid();
         self.refresh_images();
         self.extrapolate(team)?;
         self.follow(domain);
         Ok(())
+    }
+
+    /// The interface moves far less than a node per step, so only nodes next to the body
+    /// (layer 1) can become solid in one step. A node two or more layers out whose
+    /// extrapolated d maps back into the reference shape is a fold of the band's linear
+    /// extension, not material: left solid, it seeds a fragment with too few donors to
+    /// fit its neighbours (measured: `two-rotors` stopped at step 5 183 that way).
+    fn keep_far_band_fluid(&mut self) {
+        for (p, &l) in self.phi.iter_mut().zip(&self.layer) {
+            if l != NO_LAYER && l >= 2 && *p < 0.0 {
+                *p = f64::MIN_POSITIVE;
+            }
+        }
     }
 
     /// φ = φ₀(x − d) at the nodes whose layer passes `which`, by rows on the team.
