@@ -1,19 +1,11 @@
 //! The `rotor` of SPEC §6 (a seven-pointed star anchored at the centre of the 300 × 100
-//! channel, turned by θ = π/2 (1 − cos(2π t/8000))), run until it stops or 8 000 steps
-//! pass, printing every 500 steps. `cargo run --release --example rotor_probe [LAYERS]`.
-//! With φ kept as φ₀(ξ) in the band it stopped at step 4 095, at the reversal (θ = π),
-//! where the bent tips stretch the map so much that φ no longer rises across the band;
-//! with the band's φ a distance (src/solid/reinit.rs) it passes, and stops near step
-//! 7 300, when the curled tips, one or two nodes thick, break up. It prints the range of
-//! J = 1/det ∇ξ over the solid: it leaves 1 by far (0.46 to 5.6 near the pivot by step
-//! 4 000, up to 15 at a tip by 6 750) although the LB velocity is nearly divergence-free,
-//! so the map's advection, not the fluid, is what drifts under large deformation.
-//! It also prints ∇·u and ρ near the pivot: the anchor's stiff pull compresses the LB
-//! fluid there (ρ within ±5 %, |∇·u| up to 1.5e-3 per step), yet J·ρ, which mass
-//! conservation keeps near 1 along trajectories, reaches 5: the map's J does not follow
-//! the fluid's mass balance where ∇·u oscillates. Neither WENO5 for the advection nor
-//! four Heun sub-steps per step changed J (tried, not kept). `EVERY=250` prints more
-//! often.
+//! channel, turned by θ = π/2 (1 − cos(2π t/8000))), run for its 8 000 steps or until it
+//! stops, printing every 500 steps (`EVERY=250` for more often):
+//! `cargo run --release --example rotor_probe [LAYERS]`.
+//! It prints the range of J = 1/det ∇ξ over the solid, and ∇·u and ρ near the pivot.
+//! J leaves 1 by far beside the pivot (about 0.5 to 5 by step 4 000), where the soft
+//! neck twists by about a radian within a few nodes, while ρ there stays within a few
+//! per cent: the map is under-resolved there, not the fluid compressed.
 use lbrmt::{Anchor, Body, BodyShape, Boundaries, Config, Simulation};
 
 fn main() {
