@@ -185,34 +185,98 @@ impl BodyShape {
     }
 
     /// The signed distance φ₀ at reference point `p` (negative inside); `None` for the
-    /// whole domain, which has no boundary.
+    /// whole domain, which has no boundary. For many points, [`PreparedShape`] does the
+    /// same without rebuilding the shape each time.
     pub fn signed_distance(&self, p: [f64; 2]) -> Option<f64> {
-        match self {
-            BodyShape::WholeDomain => None,
+        PreparedShape::new(self).map(|s| s.signed_distance(p))
+    }
+}
+
+/// A shape made ready for the signed distance at many points (a body's every node,
+/// every step): a star's vertices computed once, each edge with its direction and
+/// inverse squared length.
+#[derive(Clone, Debug)]
+pub(crate) enum PreparedShape {
+    Rectangle { center: [f64; 2], half: [f64; 2] },
+    Disc { center: [f64; 2], radius: f64 },
+    Polygon { edges: Vec<Edge> },
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Edge {
+    start: [f64; 2],
+    along: [f64; 2],
+    /// y of the edge's end, exactly (start + along may round off it).
+    end_y: f64,
+    inverse_length_squared: f64,
+    /// Δx/Δy of the edge, for the crossing test (unused where Δy = 0).
+    run_per_rise: f64,
+}
+
+impl PreparedShape {
+    /// `None` for the whole domain.
+    pub(crate) fn new(shape: &BodyShape) -> Option<Self> {
+        Some(match shape {
+            BodyShape::WholeDomain => return None,
             BodyShape::Rectangle {
                 center,
                 width,
                 height,
-            } => {
-                let q = [
-                    (p[0] - center[0]).abs() - width / 2.0,
-                    (p[1] - center[1]).abs() - height / 2.0,
-                ];
-                let outside = q[0].max(0.0).hypot(q[1].max(0.0));
-                Some(outside + q[0].max(q[1]).min(0.0))
-            }
-            BodyShape::Disc { center, radius } => {
-                Some((p[0] - center[0]).hypot(p[1] - center[1]) - radius)
-            }
+            } => PreparedShape::Rectangle {
+                center: *center,
+                half: [width / 2.0, height / 2.0],
+            },
+            BodyShape::Disc { center, radius } => PreparedShape::Disc {
+                center: *center,
+                radius: *radius,
+            },
             BodyShape::Star {
                 center,
                 tip_radius,
                 valley_radius,
-            } => Some(polygon_distance(
-                &Self::star_vertices(*center, *tip_radius, *valley_radius),
-                p,
+            } => Self::polygon(&BodyShape::star_vertices(
+                *center,
+                *tip_radius,
+                *valley_radius,
             )),
-            BodyShape::Polygon { vertices } => Some(polygon_distance(vertices, p)),
+            BodyShape::Polygon { vertices } => Self::polygon(vertices),
+        })
+    }
+
+    fn polygon(v: &[[f64; 2]]) -> Self {
+        let n = v.len();
+        let edges = (0..n)
+            .map(|k| {
+                let (a, b) = (v[k], v[(k + 1) % n]);
+                let along = [b[0] - a[0], b[1] - a[1]];
+                Edge {
+                    start: a,
+                    along,
+                    end_y: b[1],
+                    inverse_length_squared: 1.0 / (along[0] * along[0] + along[1] * along[1]),
+                    run_per_rise: along[0] / along[1],
+                }
+            })
+            .collect();
+        PreparedShape::Polygon { edges }
+    }
+
+    /// φ₀ at reference point `p`, negative inside.
+    #[inline]
+    pub(crate) fn signed_distance(&self, p: [f64; 2]) -> f64 {
+        match self {
+            PreparedShape::Rectangle { center, half } => {
+                let q = [
+                    (p[0] - center[0]).abs() - half[0],
+                    (p[1] - center[1]).abs() - half[1],
+                ];
+                let outside = norm(q[0].max(0.0), q[1].max(0.0));
+                outside + q[0].max(q[1]).min(0.0)
+            }
+            PreparedShape::Disc { center, radius } => {
+                norm(p[0] - center[0], p[1] - center[1]) - radius
+            }
+            PreparedShape::Polygon { edges } => polygon_distance(edges, p),
         }
     }
 }
@@ -247,20 +311,29 @@ fn crossing_edges(v: &[[f64; 2]]) -> Option<(usize, usize)> {
 }
 
 /// Distance to the nearest edge, negative inside (even–odd rule).
-fn polygon_distance(v: &[[f64; 2]], p: [f64; 2]) -> f64 {
-    let n = v.len();
+/// |(a, b)|. The relabelling evaluates a shape at every node of a body each step, and
+/// `f64::hypot` (which guards against overflow that node coordinates cannot reach) costs
+/// several times a square root.
+#[inline]
+fn norm(a: f64, b: f64) -> f64 {
+    (a * a + b * b).sqrt()
+}
+
+fn polygon_distance(edges: &[Edge], p: [f64; 2]) -> f64 {
+    // The nearest edge by squared distance: one square root per point, not per edge.
     let mut nearest = f64::INFINITY;
     let mut inside = false;
-    for k in 0..n {
-        let (a, b) = (v[k], v[(k + 1) % n]);
-        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+    for e in edges {
+        let (a, [ex, ey]) = (e.start, e.along);
         let (wx, wy) = (p[0] - a[0], p[1] - a[1]);
-        let t = ((wx * ex + wy * ey) / (ex * ex + ey * ey)).clamp(0.0, 1.0);
-        nearest = nearest.min((wx - t * ex).hypot(wy - t * ey));
-        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) * ex / ey {
+        let t = ((wx * ex + wy * ey) * e.inverse_length_squared).clamp(0.0, 1.0);
+        let (qx, qy) = (wx - t * ex, wy - t * ey);
+        nearest = nearest.min(qx * qx + qy * qy);
+        if (a[1] > p[1]) != (e.end_y > p[1]) && p[0] < a[0] + (p[1] - a[1]) * e.run_per_rise {
             inside = !inside;
         }
     }
+    let nearest = nearest.sqrt();
     if inside { -nearest } else { nearest }
 }
 

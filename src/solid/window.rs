@@ -13,6 +13,7 @@ use super::band::{self, NO_LAYER};
 use super::coupling::FILTER;
 use super::passes::{FaceInputs, View, divergence, face_stress, rates, stencil_flags};
 use super::rows::for_rows;
+use super::shape::PreparedShape;
 use super::{Body, BodyShape};
 use crate::boundary::{Boundaries, Side};
 use crate::error::{Error, Result};
@@ -74,6 +75,8 @@ impl Domain {
 pub(crate) struct WindowedBody {
     index: usize,
     shape: BodyShape,
+    /// `shape`, ready for its distance at every node each step.
+    distance: PreparedShape,
     material: Material,
     layers: u8,
     blur: f64,
@@ -171,6 +174,7 @@ impl WindowedBody {
         let mut w = WindowedBody {
             index,
             shape: body.shape.clone(),
+            distance: PreparedShape::new(&body.shape).expect("a body with a shape"),
             material: body.material,
             layers,
             blur: BLUR_HALF_WIDTH,
@@ -211,7 +215,7 @@ impl WindowedBody {
                 }
             }
         }
-        self.shape.signed_distance(xi).expect("a body with a shape")
+        self.distance.signed_distance(xi)
     }
 
     /// Whether node `k` is the body's own, not the image of one across a spanned axis.
@@ -709,7 +713,10 @@ impl WindowedBody {
                 let x = this.position(k);
                 let xi = [x[0] - this.d[0][k], x[1] - this.d[1][k]];
                 let rel = [xi[0] - anchor.center[0], xi[1] - anchor.center[1]];
-                let pull = smoothed_heaviside(rel[0].hypot(rel[1]) - anchor.radius, this.blur);
+                let pull = smoothed_heaviside(
+                    (rel[0] * rel[0] + rel[1] * rel[1]).sqrt() - anchor.radius,
+                    this.blur,
+                );
                 let (a, b) = ((k % w) as isize, (k / w) as isize);
                 if pull > 0.0
                     && let Some((gi, gj)) = domain.node(this.origin[0] + a, this.origin[1] + b)
