@@ -146,20 +146,16 @@ fn fit(
             let row = sj as usize * nx;
             for si in (i - r).max(0)..=(i + r).min(nx as isize - 1) {
                 let s = row + si as usize;
-                // Which nodes donate is data, not pattern: selecting zeros instead of
-                // branching spares a mispredicted jump at most of the window's nodes.
-                let donor = layer[s] < current;
-                donors += usize::from(donor);
-                let m = if donor {
-                    &moments[(si - i + LAST_RADIUS) as usize]
-                } else {
-                    &[0.0; 6]
-                };
+                if layer[s] >= current {
+                    continue;
+                }
+                donors += 1;
+                let m = &moments[(si - i + LAST_RADIUS) as usize];
                 for (t, v) in sums.iter_mut().zip(m) {
                     *t += v;
                 }
                 for c in 0..2 {
-                    let v = if donor { d[c][s] } else { 0.0 };
+                    let v = d[c][s];
                     rhs[c][0] += m[1] * v;
                     rhs[c][1] += m[2] * v;
                     rhs[c][2] += m[0] * v;

@@ -41,20 +41,37 @@ pub(crate) fn stencil_flags(layer: &[u8], (w, h): (usize, usize), flags: &mut Ve
     if w < 3 || h < 3 {
         return;
     }
-    // Per node: 1 if it has d, 2 if its x-neighbours at ±1 have, 4 if those at ±2 have.
+    // Per node, bits of what its row holds around it: the node has d (HAS) or is solid
+    // (SOLID); both x-neighbours at ±1 have d (NEAR) or are solid (SOLID_NEAR); both at
+    // ±2 have d (FAR) or are solid (SOLID_FAR). Whole rows at a time, so that it
+    // vectorises: the layers change every step and this runs over the whole window.
+    const HAS: u8 = 1;
+    const NEAR: u8 = 2;
+    const FAR: u8 = 4;
+    const SOLID: u8 = 8;
+    const SOLID_NEAR: u8 = 16;
+    const SOLID_FAR: u8 = 32;
+    let own = |l: u8| (u8::from(l != NO_LAYER) * HAS) | (u8::from(l == 0) * SOLID);
     let mut runs = vec![0u8; w * h];
-    for b in 0..h {
-        let row = &layer[b * w..(b + 1) * w];
-        let out = &mut runs[b * w..(b + 1) * w];
-        let has = |a: usize| u8::from(row[a] != NO_LAYER);
-        for a in 1..w - 1 {
-            let near = has(a - 1) & has(a + 1);
-            let far = if a >= 2 && a + 2 < w {
-                has(a - 2) & has(a + 2)
-            } else {
-                0
-            };
-            out[a] = has(a) | (near << 1) | (far << 2);
+    for (row, out) in layer.chunks_exact(w).zip(runs.chunks_exact_mut(w)) {
+        for (o, &l) in out.iter_mut().zip(row) {
+            *o = own(l);
+        }
+        // Near pairs: a − 1 and a + 1.
+        let mut near = vec![0u8; w];
+        for (n, q) in near[1..w - 1].iter_mut().zip(row.windows(3)) {
+            let both = own(q[0]) & own(q[2]);
+            *n = ((both & HAS) * NEAR) | ((both & SOLID) * (SOLID_NEAR / SOLID));
+        }
+        let mut far = vec![0u8; w];
+        if w >= 5 {
+            for (f, q) in far[2..w - 2].iter_mut().zip(row.windows(5)) {
+                let both = own(q[0]) & own(q[4]);
+                *f = ((both & HAS) * FAR) | ((both & SOLID) * (SOLID_FAR / SOLID));
+            }
+        }
+        for ((o, n), f) in out.iter_mut().zip(&near).zip(&far) {
+            *o |= n | f;
         }
     }
     for b in 1..h - 1 {
@@ -62,27 +79,17 @@ pub(crate) fn stencil_flags(layer: &[u8], (w, h): (usize, usize), flags: &mut Ve
             let k = b * w + a;
             let (below, here, above) = (runs[k - w], runs[k], runs[k + w]);
             // The 3 × 3 block: its three rows each have the node and both neighbours.
-            let inner = (below & here & above & 3) == 3;
+            let triple = HAS | NEAR;
+            let inner = (below & here & above & triple) == triple;
             let full = inner
                 && b >= 2
                 && b + 2 < h
-                && here & 4 != 0
-                && runs[k - 2 * w] & 1 != 0
-                && runs[k + 2 * w] & 1 != 0;
-            let full = full
-                && (layer[k] != 0
-                    || [
-                        k - 2,
-                        k - 1,
-                        k + 1,
-                        k + 2,
-                        k - 2 * w,
-                        k - w,
-                        k + w,
-                        k + 2 * w,
-                    ]
-                    .iter()
-                    .all(|&n| layer[n] == 0));
+                && here & FAR != 0
+                && runs[k - 2 * w] & HAS != 0
+                && runs[k + 2 * w] & HAS != 0
+                && (here & SOLID == 0
+                    || (here & (SOLID_NEAR | SOLID_FAR) == (SOLID_NEAR | SOLID_FAR)
+                        && (below & above & runs[k - 2 * w] & runs[k + 2 * w]) & SOLID != 0));
             flags[k] = (u8::from(inner) * INNER) | (u8::from(full) * FULL);
         }
     }
@@ -486,6 +493,53 @@ mod tests {
             rate_x(w, &layer, &wrong, 5, u),
         );
         assert!((a - b).abs() > 1e-5, "{a} vs {b}: the band is not used");
+    }
+
+    #[test]
+    fn stencil_flags_are_their_definitions_on_random_layers() {
+        let (w, h) = (17, 13);
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..50 {
+            let layer: Vec<u8> = (0..w * h)
+                .map(|_| {
+                    seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+                    match seed >> 61 {
+                        0 => NO_LAYER,
+                        1 | 2 => 1 + (seed >> 40) as u8 % 4,
+                        _ => 0,
+                    }
+                })
+                .collect();
+            let mut flags = Vec::new();
+            stencil_flags(&layer, (w, h), &mut flags);
+            let at = |a: isize, b: isize| {
+                (a >= 0 && b >= 0 && (a as usize) < w && (b as usize) < h)
+                    .then(|| layer[b as usize * w + a as usize])
+            };
+            let has = |a, b| at(a, b).is_some_and(|l| l != NO_LAYER);
+            let solid = |a, b| at(a, b) == Some(0);
+            for b in 0..h as isize {
+                for a in 0..w as isize {
+                    let inner = (-1..=1).all(|j| (-1..=1).all(|i| has(a + i, b + j)));
+                    let cross = [
+                        (-2, 0),
+                        (-1, 0),
+                        (1, 0),
+                        (2, 0),
+                        (0, -2),
+                        (0, -1),
+                        (0, 1),
+                        (0, 2),
+                    ];
+                    let full = inner
+                        && cross.iter().all(|&(i, j)| has(a + i, b + j))
+                        && (!solid(a, b) || cross.iter().all(|&(i, j)| solid(a + i, b + j)));
+                    let got = flags[b as usize * w + a as usize];
+                    assert_eq!(got & INNER != 0, inner, "INNER at ({a}, {b})");
+                    assert_eq!(got & FULL != 0, full, "FULL at ({a}, {b})");
+                }
+            }
+        }
     }
 
     #[test]

@@ -205,7 +205,16 @@ impl WindowedBody {
     /// φ₀(ξ) at node `k`, ξ = x − d; along a spanned axis the shape has no ends, so ξ
     /// is taken at the shape's centre there.
     fn level(&self, k: usize) -> f64 {
-        let x = self.position(k);
+        self.level_at(k % self.size[0], k / self.size[0], k)
+    }
+
+    /// [`Self::level`] at node `k` = (a, b), its coordinates known.
+    #[inline]
+    fn level_at(&self, a: usize, b: usize, k: usize) -> f64 {
+        let x = [
+            (self.origin[0] + a as isize) as f64 + 0.5,
+            (self.origin[1] + b as isize) as f64 + 0.5,
+        ];
         let mut xi = [x[0] - self.d[0][k], x[1] - self.d[1][k]];
         if self.span.contains(&true) {
             let (lo, hi) = self.shape.bounding_box().expect("a body with a shape");
@@ -434,9 +443,12 @@ impl WindowedBody {
         let w = self.size[0];
         let this = &*self;
         for_rows(team, w, self.size[1], [&mut phi], |rows, [part]| {
-            for k in rows.start * w..rows.end * w {
-                if which(this.layer[k]) {
-                    part[k - rows.start * w] = this.level(k);
+            for b in rows.clone() {
+                for a in 0..w {
+                    let k = b * w + a;
+                    if which(this.layer[k]) {
+                        part[k - rows.start * w] = this.level_at(a, b, k);
+                    }
                 }
             }
         });
@@ -574,13 +586,12 @@ impl WindowedBody {
     fn follow(&mut self, domain: &Domain) {
         let [w, h] = self.size;
         let (mut lo, mut hi) = ([isize::MAX; 2], [isize::MIN; 2]);
-        for k in 0..w * h {
-            if self.layer[k] != NO_LAYER {
-                let ab = [(k % w) as isize, (k / w) as isize];
-                for axis in 0..2 {
-                    lo[axis] = lo[axis].min(ab[axis]);
-                    hi[axis] = hi[axis].max(ab[axis]);
-                }
+        for (b, row) in self.layer.chunks_exact(w).take(h).enumerate() {
+            let first = row.iter().position(|&l| l != NO_LAYER);
+            let last = row.iter().rposition(|&l| l != NO_LAYER);
+            if let (Some(first), Some(last)) = (first, last) {
+                lo = [lo[0].min(first as isize), lo[1].min(b as isize)];
+                hi = [hi[0].max(last as isize), hi[1].max(b as isize)];
             }
         }
         let (mut origin, mut size) = (self.origin, self.size);
