@@ -105,11 +105,6 @@ impl View<'_> {
             && self.layer[b as usize * self.w + a as usize] != NO_LAYER
     }
 
-    #[inline]
-    fn solid(&self, a: isize, b: isize) -> bool {
-        self.has(a, b) && self.layer[b as usize * self.w + a as usize] == 0
-    }
-
     /// Which of the five nodes along `axis` (offsets −2..2) ENO2 may use at node (a, b)
     /// for the velocity component `u` along that axis.
     ///
@@ -123,25 +118,28 @@ impl View<'_> {
     /// removes the dissipation that keeps them stable (the `rotor`'s tips blew up at
     /// step 5 140 without this condition).
     fn axis_mask(&self, (a, b): (isize, isize), axis: usize, u: f64) -> [bool; 5] {
-        let at = |o: usize| {
-            let off = o as isize - 2;
-            if axis == 0 {
-                (a + off, b)
-            } else {
-                (a, b + off)
-            }
+        let (w, h) = (self.w as isize, self.h as isize);
+        let layers: [Option<u8>; 5] = if a >= 2 && b >= 2 && a + 2 < w && b + 2 < h {
+            // Inside the window's edges, as a band node is unless a wall clips it.
+            let (k, step) = ((b * w + a) as usize, if axis == 0 { 1 } else { self.w });
+            std::array::from_fn(|o| Some(self.layer[k + o * step - 2 * step]))
+        } else {
+            std::array::from_fn(|o| {
+                let off = o as isize - 2;
+                let (x, y) = if axis == 0 {
+                    (a + off, b)
+                } else {
+                    (a, b + off)
+                };
+                (x >= 0 && y >= 0 && x < w && y < h)
+                    .then(|| self.layer[y as usize * self.w + x as usize])
+            })
         };
-        let has = std::array::from_fn(|o| {
-            let (x, y) = at(o);
-            self.has(x, y)
-        });
-        if self.layer[b as usize * self.w + a as usize] != 0 {
+        let has = layers.map(|l| l.is_some_and(|l| l != NO_LAYER));
+        if layers[2] != Some(0) {
             return has;
         }
-        let solid: [bool; 5] = std::array::from_fn(|o| {
-            let (x, y) = at(o);
-            self.solid(x, y)
-        });
+        let solid = layers.map(|l| l == Some(0));
         let (upwind, far_downwind) = if u > 0.0 {
             (solid[0] && solid[1], solid[4])
         } else {
@@ -155,20 +153,29 @@ impl View<'_> {
     /// where it can (see [`View::axis_mask`]), first order where it cannot (SPEC §4
     /// step 2).
     fn masked_rate(&self, a: usize, b: usize, u: f64, v: f64) -> [f64; 2] {
-        let (a, b) = (a as isize, b as isize);
-        let mask_x = self.axis_mask((a, b), 0, u);
-        let mask_y = self.axis_mask((a, b), 1, v);
-        let at = |c: usize, aa: isize, bb: isize, m: bool| {
-            if m {
-                self.d[c][bb as usize * self.w + aa as usize]
-            } else {
-                0.0
-            }
-        };
+        let (ai, bi) = (a as isize, b as isize);
+        let masks = [
+            self.axis_mask((ai, bi), 0, u),
+            self.axis_mask((ai, bi), 1, v),
+        ];
+        let k = b * self.w + a;
+        let steps = [1, self.w];
         std::array::from_fn(|c| {
-            let qx: [f64; 5] = std::array::from_fn(|o| at(c, a + o as isize - 2, b, mask_x[o]));
-            let qy: [f64; 5] = std::array::from_fn(|o| at(c, a, b + o as isize - 2, mask_y[o]));
-            let grad = (eno2_masked(qx, mask_x, u), eno2_masked(qy, mask_y, v));
+            let d = self.d[c];
+            // A masked-out offset is never read, so it may lie outside the window.
+            let q = |axis: usize| -> [f64; 5] {
+                std::array::from_fn(|o| {
+                    if masks[axis][o] {
+                        d[k + o * steps[axis] - 2 * steps[axis]]
+                    } else {
+                        0.0
+                    }
+                })
+            };
+            let grad = (
+                eno2_masked(q(0), masks[0], u),
+                eno2_masked(q(1), masks[1], v),
+            );
             let own = if c == 0 { u } else { v };
             own - (u * grad.0 + v * grad.1)
         })
