@@ -244,9 +244,11 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
     for_rows(team, w, h, [a0, a1, a2, b0, b1, b2], |rows, parts| {
         let [x0, x1, x2, y0, y1, y2] = parts;
         let mut outs = [[x0, x1, x2], [y0, y1, y2]];
-        let mut faces: Vec<(usize, f64)> = Vec::with_capacity(w);
-        let mut grad: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(w));
+        // Per row, the faces that carry stress: their column and H, and their ∇d.
+        let mut faces: Vec<(usize, f64)> = vec![(0, 0.0); w];
+        let mut grad: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; w]);
         let mut stress: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; w]);
+        let [dx, dy] = view.d;
         for b in rows.clone() {
             let local = (b - rows.start) * w;
             for out in outs.iter_mut() {
@@ -255,46 +257,48 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                 }
             }
             for (x_face, out) in [true, false].into_iter().zip(outs.iter_mut()) {
-                faces.clear();
-                grad.iter_mut().for_each(Vec::clear);
+                let mut n = 0;
+                let (across, along) = if x_face { (1, w) } else { (w, 1) };
                 for a in 0..w {
                     let (ai, bi) = (a as isize, b as isize);
                     if (inputs.skip)(ai, bi) {
+                        continue;
+                    }
+                    let k = b * w + a;
+                    if view.flags[k] & INNER != 0 {
+                        // The whole 3 × 3 block has d, both of the face's nodes with it:
+                        // the gradient straight from the arrays, in x_face_gradient's and
+                        // y_face_gradient's order.
+                        let p = k - across;
+                        let weight =
+                            smoothed_heaviside(0.5 * (inputs.phi[k] + inputs.phi[p]), inputs.blur);
+                        if weight == 0.0 {
+                            continue;
+                        }
+                        let normal = |d: &[f64]| d[k] - d[p];
+                        let tangential = |d: &[f64]| {
+                            (d[k + along] + d[p + along] - d[k - along] - d[p - along]) / 4.0
+                        };
+                        let g = if x_face {
+                            [normal(dx), tangential(dx), normal(dy), tangential(dy)]
+                        } else {
+                            [tangential(dx), normal(dx), tangential(dy), normal(dy)]
+                        };
+                        for q in 0..4 {
+                            grad[q][n] = g[q];
+                        }
+                        faces[n] = (a, weight);
+                        n += 1;
                         continue;
                     }
                     let (pa, pb) = if x_face { (ai - 1, bi) } else { (ai, bi - 1) };
                     if !view.has(ai, bi) || !view.has(pa, pb) {
                         continue;
                     }
-                    let k = b * w + a;
                     let p = pb as usize * w + pa as usize;
                     let weight =
                         smoothed_heaviside(0.5 * (inputs.phi[k] + inputs.phi[p]), inputs.blur);
                     if weight == 0.0 {
-                        continue;
-                    }
-                    let complete = view.flags[k] & INNER != 0;
-                    if complete {
-                        // The whole 3 × 3 block has d: the gradient straight from the
-                        // arrays, in x_face_gradient's and y_face_gradient's order.
-                        let (across, along) = if x_face { (1, w) } else { (w, 1) };
-                        let [gx, gy] = view.d.map(|d| {
-                            let normal = d[k] - d[k - across];
-                            let tangential = (d[k + along] + d[k + along - across]
-                                - d[k - along]
-                                - d[k - along - across])
-                                / 4.0;
-                            (normal, tangential)
-                        });
-                        let g = if x_face {
-                            [gx.0, gx.1, gy.0, gy.1]
-                        } else {
-                            [gx.1, gx.0, gy.1, gy.0]
-                        };
-                        for q in 0..4 {
-                            grad[q].push(g[q]);
-                        }
-                        faces.push((a, weight));
                         continue;
                     }
                     // Rows r = 0, 1, 2 of a block are tangential offsets −1, 0, 1. A row
@@ -318,7 +322,7 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                                 } else {
                                     (ai - 1 + r as isize, bi - 1 + k2 as isize)
                                 };
-                                if !complete && !view.has(na, nb) {
+                                if !view.has(na, nb) {
                                     if r != 1 && beyond_wall(na, nb) {
                                         walled = Some(r);
                                         continue;
@@ -348,19 +352,19 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                         y_face_gradient(bx, by)
                     };
                     for q in 0..4 {
-                        grad[q].push(g[q]);
+                        grad[q][n] = g[q];
                     }
-                    faces.push((a, weight));
+                    faces[n] = (a, weight);
+                    n += 1;
                 }
-                let n = faces.len();
                 let [s0, s1, s2] = &mut stress;
                 stress_faces(
                     Width::X8,
-                    [&grad[0], &grad[1], &grad[2], &grad[3]],
+                    [&grad[0][..n], &grad[1][..n], &grad[2][..n], &grad[3][..n]],
                     [&mut s0[..n], &mut s1[..n], &mut s2[..n]],
                     inputs.material,
                 );
-                for (f, &(a, weight)) in faces.iter().enumerate() {
+                for (f, &(a, weight)) in faces[..n].iter().enumerate() {
                     for q in 0..3 {
                         out[q][local + a] = weight * stress[q][f];
                     }
