@@ -112,6 +112,8 @@ struct Work {
     sy: [Vec<f64>; 3],
     force: [Vec<f64>; 2],
     flags: Vec<u8>,
+    /// The grid column of each window column (`None` outside a walled domain).
+    columns: Vec<Option<isize>>,
     /// `flags` belong to the current layers: the face pass and the next step's rates
     /// share one computation.
     flags_current: bool,
@@ -369,7 +371,7 @@ impl WindowedBody {
     /// Steps 1–4: the filtered mid-step velocity, Heun + ENO2 advection of d on every
     /// node that has d, relabelling, the band; then the window follows the body.
     pub fn advect(&mut self, domain: &Domain, u: [&[f64]; 2], team: &Team) -> Result<()> {
-        self.advection_velocity(domain, u);
+        self.advection_velocity(domain, u, team);
         let [w, h] = self.size;
         let n = w * h;
         let work = &mut self.work;
@@ -457,7 +459,7 @@ impl WindowedBody {
 
     /// ū = 1.5 u^(n−1) − 0.5 u^(n−2) on the window and its ring, mirrored at walls,
     /// filtered; into `work.ubar` on the window's nodes.
-    fn advection_velocity(&mut self, domain: &Domain, u: [&[f64]; 2]) {
+    fn advection_velocity(&mut self, domain: &Domain, u: [&[f64]; 2], team: &Team) {
         let rs = self.ring_size();
         let mut ub = std::mem::take(&mut self.work.ring);
         for c in 0..2 {
@@ -478,24 +480,41 @@ impl WindowedBody {
                     .map(|(i, _)| i)
             })
             .collect();
-        for b in 0..rs[1] {
-            let Some((_, gj)) = domain.node(0, self.origin[1] - RING + b as isize) else {
-                continue;
-            };
-            for (a, gi) in columns.iter().enumerate() {
-                let Some(gi) = *gi else { continue };
-                let (k, g) = (b * rs[0] + a, domain.shape.idx(gi, gj));
-                for c in 0..2 {
-                    let now = u[c][g];
-                    let before = if self.previous_u[c][k].is_nan() {
-                        now
-                    } else {
-                        self.previous_u[c][k]
-                    };
-                    ub[c][k] = 1.5 * now - 0.5 * before;
-                    self.previous_u[c][k] = now;
-                }
-            }
+        {
+            let [u0, u1] = &mut ub;
+            let [p0, p1] = &mut self.previous_u;
+            let origin = self.origin;
+            for_rows(
+                team,
+                rs[0],
+                rs[1],
+                [u0, u1, p0, p1],
+                |rows, [u0, u1, p0, p1]| {
+                    for b in rows.clone() {
+                        let Some((_, gj)) = domain.node(0, origin[1] - RING + b as isize) else {
+                            continue;
+                        };
+                        let local = (b - rows.start) * rs[0];
+                        for (a, gi) in columns.iter().enumerate() {
+                            let Some(gi) = *gi else { continue };
+                            let (k, g) = (local + a, domain.shape.idx(gi, gj));
+                            for (c, (ub, previous)) in [(&mut *u0, &mut *p0), (&mut *u1, &mut *p1)]
+                                .into_iter()
+                                .enumerate()
+                            {
+                                let now = u[c][g];
+                                let before = if previous[k].is_nan() {
+                                    now
+                                } else {
+                                    previous[k]
+                                };
+                                ub[k] = 1.5 * now - 0.5 * before;
+                                previous[k] = now;
+                            }
+                        }
+                    }
+                },
+            );
         }
         // Walls: u_ghost = 2 u_w − u_mirror, along x first, then along y.
         for axis in 0..2 {
@@ -555,28 +574,36 @@ impl WindowedBody {
             }
             // x pass on every ring row, for the window's columns; then the y pass.
             let tmp = &mut work.tmp;
-            for b in 0..rs[1] {
-                let row = &ub[c][b * rs[0]..(b + 1) * rs[0]];
-                let into = &mut tmp[b * w..(b + 1) * w];
-                for (a, t) in into.iter_mut().enumerate() {
-                    let q = &row[a..a + 5];
-                    *t = FILTER[0] * q[0]
-                        + FILTER[1] * q[1]
-                        + FILTER[2] * q[2]
-                        + FILTER[3] * q[3]
-                        + FILTER[4] * q[4];
+            let ring = &ub[c];
+            for_rows(team, w, rs[1], [&mut tmp[..]], |rows, [part]| {
+                for b in rows.clone() {
+                    let row = &ring[b * rs[0]..(b + 1) * rs[0]];
+                    let into = &mut part[(b - rows.start) * w..(b - rows.start + 1) * w];
+                    for (a, t) in into.iter_mut().enumerate() {
+                        let q = &row[a..a + 5];
+                        *t = FILTER[0] * q[0]
+                            + FILTER[1] * q[1]
+                            + FILTER[2] * q[2]
+                            + FILTER[3] * q[3]
+                            + FILTER[4] * q[4];
+                    }
                 }
-            }
-            for b in 0..h {
-                let rows: [&[f64]; 5] = std::array::from_fn(|o| &tmp[(b + o) * w..(b + o + 1) * w]);
-                for (a, o) in out[b * w..(b + 1) * w].iter_mut().enumerate() {
-                    *o = FILTER[0] * rows[0][a]
-                        + FILTER[1] * rows[1][a]
-                        + FILTER[2] * rows[2][a]
-                        + FILTER[3] * rows[3][a]
-                        + FILTER[4] * rows[4][a];
+            });
+            let tmp = &work.tmp;
+            for_rows(team, w, h, [&mut out[..]], |rows, [part]| {
+                for b in rows.clone() {
+                    let rows_in: [&[f64]; 5] =
+                        std::array::from_fn(|o| &tmp[(b + o) * w..(b + o + 1) * w]);
+                    let into = &mut part[(b - rows.start) * w..(b - rows.start + 1) * w];
+                    for (a, o) in into.iter_mut().enumerate() {
+                        *o = FILTER[0] * rows_in[0][a]
+                            + FILTER[1] * rows_in[1][a]
+                            + FILTER[2] * rows_in[2][a]
+                            + FILTER[3] * rows_in[3][a]
+                            + FILTER[4] * rows_in[4][a];
+                    }
                 }
-            }
+            });
         }
         work.ring = ub;
     }
@@ -756,15 +783,25 @@ impl WindowedBody {
             [wx, wy],
         );
         let [fx, fy] = f;
-        for b in 0..h {
-            let j = self.origin[1] + b as isize;
-            for a in 0..w {
-                let k = b * w + a;
-                if !self.owned(k) {
-                    continue;
-                }
-                if let Some((gi, gj)) = domain.node(self.origin[0] + a as isize, j) {
-                    let g = domain.shape.idx(gi, gj);
+        // The owned range of a spanned axis: the period, without its images.
+        let owned = |axis: usize| {
+            if self.span[axis] {
+                SPAN_IMAGES as usize..self.size[axis] - SPAN_IMAGES as usize
+            } else {
+                0..self.size[axis]
+            }
+        };
+        // The grid column of each window column, found once rather than per node.
+        work.columns.clear();
+        work.columns
+            .extend((0..w).map(|a| domain.node(self.origin[0] + a as isize, 0).map(|(i, _)| i)));
+        for b in owned(1) {
+            let Some((_, gj)) = domain.node(0, self.origin[1] + b as isize) else {
+                continue;
+            };
+            for a in owned(0) {
+                if let Some(gi) = work.columns[a] {
+                    let (k, g) = (b * w + a, domain.shape.idx(gi, gj));
                     fx[g] += work.force[0][k];
                     fy[g] += work.force[1][k];
                     forced.push(g);
