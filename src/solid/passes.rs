@@ -387,16 +387,34 @@ pub(crate) fn divergence(
     extra: impl Fn(usize) -> [f64; 2] + Sync,
     out: [&mut [f64]; 2],
 ) {
+    // Whole rows per operation, so that the differences vectorise; each node still sums
+    // ((right − left) + up) − down + extra in that order. Faces beyond the window are 0.
     for_rows(team, w, h, out, |rows, [fx, fy]| {
         for b in rows.clone() {
+            let (row, local) = (b * w..(b + 1) * w, (b - rows.start) * w);
+            let out = [&mut fx[local..local + w], &mut fy[local..local + w]];
+            for (c, o) in out.into_iter().enumerate() {
+                let (across, below) = (&sx[c][row.clone()], &sy[c + 1][row.clone()]);
+                for a in 0..w {
+                    let right = if a + 1 < w { across[a + 1] } else { 0.0 };
+                    o[a] = right - across[a];
+                }
+                if b + 1 < h {
+                    let above = &sy[c + 1][row.start + w..row.end + w];
+                    for (o, &v) in o.iter_mut().zip(above) {
+                        *o += v;
+                    }
+                } else {
+                    o.iter_mut().for_each(|o| *o += 0.0);
+                }
+                for (o, &v) in o.iter_mut().zip(below) {
+                    *o -= v;
+                }
+            }
             for a in 0..w {
-                let k = b * w + a;
-                let right = |s: &[f64]| if a + 1 < w { s[k + 1] } else { 0.0 };
-                let up = |s: &[f64]| if b + 1 < h { s[k + w] } else { 0.0 };
-                let e = extra(k);
-                let local = k - rows.start * w;
-                fx[local] = right(sx[0]) - sx[0][k] + up(sy[1]) - sy[1][k] + e[0];
-                fy[local] = right(sx[1]) - sx[1][k] + up(sy[2]) - sy[2][k] + e[1];
+                let e = extra(row.start + a);
+                fx[local + a] += e[0];
+                fy[local + a] += e[1];
             }
         }
     });

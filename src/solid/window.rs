@@ -744,9 +744,11 @@ impl WindowedBody {
             if this.layer[k] == NO_LAYER {
                 return e;
             }
-            let weight = smoothed_heaviside(this.phi[k], this.blur);
-            e[0] -= driving[0] * weight;
-            e[1] -= driving[1] * weight;
+            if driving != [0.0; 2] {
+                let weight = smoothed_heaviside(this.phi[k], this.blur);
+                e[0] -= driving[0] * weight;
+                e[1] -= driving[1] * weight;
+            }
             if let Some((anchor, (s, c))) = anchor {
                 let x = this.position(k);
                 let xi = [x[0] - this.d[0][k], x[1] - this.d[1][k]];
