@@ -56,6 +56,13 @@ impl Domain {
         }) as isize
     }
 
+    /// The grid columns of the `n` unwrapped columns from `first` on (`None` beyond a
+    /// wall), found once per pass rather than per node.
+    fn columns(&self, first: isize, n: usize, into: &mut Vec<Option<isize>>) {
+        into.clear();
+        into.extend((0..n).map(|a| self.node(first + a as isize, 0).map(|(i, _)| i)));
+    }
+
     /// The grid node of unwrapped node `(i, j)`, if it lies in the domain.
     fn node(&self, i: isize, j: isize) -> Option<(isize, isize)> {
         let wrap = |v: isize, axis: usize| {
@@ -112,7 +119,8 @@ struct Work {
     sy: [Vec<f64>; 3],
     force: [Vec<f64>; 2],
     flags: Vec<u8>,
-    /// The grid column of each window column (`None` outside a walled domain).
+    /// Scratch: the grid column of each column of the window or its ring (`None` beyond
+    /// a wall).
     columns: Vec<Option<isize>>,
     /// `flags` belong to the current layers: the face pass and the next step's rates
     /// share one computation.
@@ -472,14 +480,8 @@ impl WindowedBody {
                 self.origin[1] - RING + (k / rs[0]) as isize,
             )
         };
-        // The grid column of each ring column, found once rather than per node.
-        let columns: Vec<Option<isize>> = (0..rs[0])
-            .map(|a| {
-                domain
-                    .node(self.origin[0] - RING + a as isize, 0)
-                    .map(|(i, _)| i)
-            })
-            .collect();
+        let mut columns = std::mem::take(&mut self.work.columns);
+        domain.columns(self.origin[0] - RING, rs[0], &mut columns);
         {
             let [u0, u1] = &mut ub;
             let [p0, p1] = &mut self.previous_u;
@@ -606,6 +608,7 @@ impl WindowedBody {
             });
         }
         work.ring = ub;
+        work.columns = columns;
     }
 
     /// Moves (and if needed grows) the window when the band nears its edge: centred on
@@ -793,10 +796,7 @@ impl WindowedBody {
                 0..self.size[axis]
             }
         };
-        // The grid column of each window column, found once rather than per node.
-        work.columns.clear();
-        work.columns
-            .extend((0..w).map(|a| domain.node(self.origin[0] + a as isize, 0).map(|(i, _)| i)));
+        domain.columns(self.origin[0], w, &mut work.columns);
         for b in owned(1) {
             let Some((_, gj)) = domain.node(0, self.origin[1] + b as isize) else {
                 continue;
