@@ -1,4 +1,6 @@
-//! Prints the sheet's area (Σ H and solid nodes), centroid and stress every 2 500 steps.
+//! Prints the sheet's area (Σ H and solid nodes), centroid and stress every 2 500 steps,
+//! and at the end the map's J = 1/det ∇ξ over the solid nodes at least 2 inside
+//! (φ < −2): its range, and its mean over the back and the front halves.
 use lbrmt::{Body, BodyShape, Config, Simulation};
 fn main() {
     let band: u8 = std::env::args().nth(1).map_or(6, |a| a.parse().unwrap());
@@ -43,4 +45,38 @@ fn main() {
             sim.body_max_stress(0).unwrap().unwrap() / g
         );
     }
+    let f = sim.body_fields(0).unwrap();
+    let d = &f.displacement;
+    let (_, centroid) = sim.body_area_and_centroid(0).unwrap();
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    let mut halves = [(0.0, 0usize); 2];
+    for j in 1..ny - 1 {
+        for i in 1..nx - 1 {
+            let k = j * nx + i;
+            if !(f.level_set[k] < -2.0) {
+                continue;
+            }
+            let grad = |c: usize| {
+                [
+                    0.5 * (d[c][k + 1] - d[c][k - 1]),
+                    0.5 * (d[c][k + nx] - d[c][k - nx]),
+                ]
+            };
+            let (gx, gy) = (grad(0), grad(1));
+            let jac = 1.0 / ((1.0 - gx[0]) * (1.0 - gy[1]) - gx[1] * gy[0]);
+            (lo, hi) = (lo.min(jac), hi.max(jac));
+            // Back (upstream) or front half, about the centroid (wrapped into the grid).
+            let x = i as f64 + 0.5;
+            let ahead = (x - centroid[0].rem_euclid(nx as f64) + 1.5 * nx as f64)
+                .rem_euclid(nx as f64)
+                > 0.5 * nx as f64;
+            let h = &mut halves[usize::from(ahead)];
+            (h.0, h.1) = (h.0 + jac, h.1 + 1);
+        }
+    }
+    println!(
+        "J over the solid (φ < −2): [{lo:.3}, {hi:.3}]; mean {:.3} behind the centroid, {:.3} ahead",
+        halves[0].0 / halves[0].1 as f64,
+        halves[1].0 / halves[1].1 as f64
+    );
 }
