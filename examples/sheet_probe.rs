@@ -53,7 +53,8 @@ fn main() {
     for j in 1..ny - 1 {
         for i in 1..nx - 1 {
             let k = j * nx + i;
-            if !(f.level_set[k] < -2.0) {
+            let phi = f.level_set[k];
+            if phi.is_nan() || phi >= -2.0 {
                 continue;
             }
             let grad = |c: usize| {
