@@ -9,8 +9,6 @@
 //! 3 × 3 normal matrix's reciprocal condition number (1-norm) is below 1e-8, up to 6. Its
 //! value is C.
 
-use crate::team::Team;
-
 /// No layer: beyond the band.
 pub const NO_LAYER: u8 = u8::MAX;
 
@@ -48,6 +46,78 @@ const MOMENTS: [[[f64; 6]; SIDE]; SIDE] = {
     table
 };
 
+/// Scratch of [`extrapolate`] kept between steps: the band's nodes by layer, and the
+/// first window's fits by donor pattern.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Scratch {
+    /// `fronts[l − 1]`: the nodes of layer l, in order.
+    pub fronts: Vec<Vec<usize>>,
+    fits: FitCache,
+}
+
+/// The third row of the inverse normal matrix of the first window (r = 2), by which of
+/// its 25 nodes are donors: the matrix depends on nothing else, and a band meets the same
+/// few hundred patterns step after step, so each is inverted (and its condition checked)
+/// once. Direct-mapped: a pattern that collides is inverted again, with the same result.
+#[derive(Clone, Debug)]
+struct FitCache {
+    /// (pattern, row) per slot; `EMPTY` marks a free slot, `None` a pattern the first
+    /// window cannot fit (too few donors, or ill-conditioned).
+    slots: Vec<(u32, Option<[f64; 3]>)>,
+}
+
+const FIT_CACHE_SLOTS: usize = 1 << 12;
+const EMPTY: u32 = u32::MAX;
+
+impl Default for FitCache {
+    fn default() -> Self {
+        FitCache {
+            slots: vec![(EMPTY, None); FIT_CACHE_SLOTS],
+        }
+    }
+}
+
+impl FitCache {
+    fn row(&mut self, pattern: u32) -> Option<[f64; 3]> {
+        // Fibonacci hashing: the patterns differ in a few neighbouring bits.
+        let slot = (pattern.wrapping_mul(0x9E37_79B9) >> 20) as usize;
+        let (key, row) = &mut self.slots[slot];
+        if *key != pattern {
+            *key = pattern;
+            *row = first_window_row(pattern);
+        }
+        *row
+    }
+}
+
+/// The third row of the inverse of the first window's normal matrix for a donor
+/// `pattern` (bit 5 (Δj + 2) + (Δi + 2)), summed in the general loop's order, or `None`
+/// where that window cannot fit.
+fn first_window_row(pattern: u32) -> Option<[f64; 3]> {
+    let r = FIRST_RADIUS as usize;
+    let mut sums = [0.0; 6];
+    let mut donors = 0;
+    for b in 0..2 * r + 1 {
+        let moments = &MOMENTS[b + LAST_RADIUS as usize - r];
+        for a in 0..2 * r + 1 {
+            if pattern & (1 << (b * (2 * r + 1) + a)) == 0 {
+                continue;
+            }
+            donors += 1;
+            for (t, v) in sums.iter_mut().zip(&moments[a + LAST_RADIUS as usize - r]) {
+                *t += v;
+            }
+        }
+    }
+    if donors < MIN_DONORS {
+        return None;
+    }
+    let [w, wi, wj, wii, wij, wjj] = sums;
+    let m = [[wii, wij, wi], [wij, wjj, wj], [wi, wj, w]];
+    let inv = inverse(&m)?;
+    (1.0 / (norm1(&m) * norm1(&inv)) >= MIN_RCOND).then_some(inv[2])
+}
+
 /// A band node that no window up to the largest radius could fit.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Unfittable {
@@ -61,73 +131,127 @@ pub struct Unfittable {
 
 /// Assigns layers 0..=`layers` from `phi` on an `nx × ny` window (row-major) and
 /// extrapolates both components of `d` into layers 1..=`layers`; `fronts[l − 1]` gets the
-/// nodes of layer l, in order. A layer's fits read only
-/// lower layers, so the team shares each layer's nodes.
+/// nodes of layer l, in order.
 pub(crate) fn extrapolate(
-    team: &Team,
     phi: &[f64],
     d: [&mut [f64]; 2],
     layer: &mut [u8],
     (nx, ny): (usize, usize),
     layers: u8,
-    fronts: &mut Vec<Vec<usize>>,
+    scratch: &mut Scratch,
 ) -> Result<(), Unfittable> {
+    let Scratch { fronts, fits } = scratch;
     assert!(
         phi.len() == nx * ny && layer.len() == nx * ny,
         "window arrays must have nx * ny nodes"
     );
     assert!(layers < NO_LAYER, "at most {} layers", NO_LAYER - 1);
     let [dx, dy] = d;
-    let mut front: Vec<usize> = Vec::new();
-    for (k, (l, &p)) in layer.iter_mut().zip(phi).enumerate() {
+    for (l, &p) in layer.iter_mut().zip(phi) {
         *l = if p < 0.0 { 0 } else { NO_LAYER };
-        if p < 0.0 {
-            front.push(k);
-        }
     }
     fronts.resize_with(usize::from(layers), Vec::new);
+    if layers == 0 {
+        return Ok(());
+    }
+    first_layer(layer, (nx, ny), &mut fronts[0]);
     for current in 1..=layers {
-        let mut next = std::mem::take(&mut fronts[usize::from(current) - 1]);
-        next.clear();
-        for &k in &front {
-            let (i, j) = (k % nx, k / nx);
-            let neighbours = [
-                (i > 0).then(|| k - 1),
-                (i + 1 < nx).then(|| k + 1),
-                (j > 0).then(|| k - nx),
-                (j + 1 < ny).then(|| k + nx),
-            ];
-            for n in neighbours.into_iter().flatten() {
-                if layer[n] == NO_LAYER {
-                    layer[n] = current;
-                    next.push(n);
+        let (done, rest) = fronts.split_at_mut(usize::from(current) - 1);
+        let next = &mut rest[0];
+        if current > 1 {
+            next.clear();
+            for &k in &done[usize::from(current) - 2] {
+                let (i, j) = (k % nx, k / nx);
+                let neighbours = [
+                    (i > 0).then(|| k - 1),
+                    (i + 1 < nx).then(|| k + 1),
+                    (j > 0).then(|| k - nx),
+                    (j + 1 < ny).then(|| k + nx),
+                ];
+                for n in neighbours.into_iter().flatten() {
+                    if layer[n] == NO_LAYER {
+                        layer[n] = current;
+                        next.push(n);
+                    }
                 }
             }
+            next.sort_unstable();
         }
-        next.sort_unstable();
-        let fits = {
-            let (layer, d) = (&*layer, [&*dx, &*dy]);
-            super::rows::map(team, next.len(), Ok([0.0; 2]), |n| {
-                let k = next[n];
-                fit(layer, d, (nx, ny), (k % nx, k / nx), current)
-            })
-        };
-        for (&k, value) in next.iter().zip(fits) {
-            [dx[k], dy[k]] = value?;
+        // A layer's fits read only lower layers, so writing each as it is found
+        // changes none of the others.
+        for &k in next.iter() {
+            [dx[k], dy[k]] = fit(
+                layer,
+                [&*dx, &*dy],
+                (nx, ny),
+                (k % nx, k / nx),
+                current,
+                fits,
+            )?;
         }
-        if current > 1 {
-            fronts[usize::from(current) - 2] = front;
-        }
-        front = next;
-    }
-    if layers > 0 {
-        fronts[usize::from(layers) - 1] = front;
     }
     Ok(())
 }
 
+/// Layer 1 into `front`, in order: the nodes beyond the solid with a solid 4-neighbour.
+/// Found by whole rows of byte masks rather than from every solid node's neighbours,
+/// which would visit the body's whole area to find its edge.
+fn first_layer(layer: &mut [u8], (nx, ny): (usize, usize), front: &mut Vec<usize>) {
+    front.clear();
+    let solid = |l: u8| u8::from(l == 0);
+    let mut near = vec![0u8; nx];
+    for j in 0..ny {
+        let row = &layer[j * nx..(j + 1) * nx];
+        near.fill(0);
+        if nx > 1 {
+            for (n, &l) in near[..nx - 1].iter_mut().zip(&row[1..]) {
+                *n |= solid(l);
+            }
+            for (n, &l) in near[1..].iter_mut().zip(&row[..nx - 1]) {
+                *n |= solid(l);
+            }
+        }
+        if j > 0 {
+            for (n, &l) in near.iter_mut().zip(&layer[(j - 1) * nx..j * nx]) {
+                *n |= solid(l);
+            }
+        }
+        if j + 1 < ny {
+            for (n, &l) in near.iter_mut().zip(&layer[(j + 1) * nx..(j + 2) * nx]) {
+                *n |= solid(l);
+            }
+        }
+        for (n, &l) in near.iter_mut().zip(row) {
+            *n &= u8::from(l == NO_LAYER);
+        }
+        for (i, &n) in near.iter().enumerate() {
+            if n != 0 {
+                front.push(j * nx + i);
+            }
+        }
+    }
+    for &k in front.iter() {
+        layer[k] = 1;
+    }
+}
+
 /// The fitted values C of both components at node (i, j) of layer `current`.
 fn fit(
+    layer: &[u8],
+    d: [&[f64]; 2],
+    (nx, ny): (usize, usize),
+    (i, j): (usize, usize),
+    current: u8,
+    cache: &mut FitCache,
+) -> Result<[f64; 2], Unfittable> {
+    match first_window_fit(layer, d, nx, (i, j), current, cache) {
+        Some(value) => Ok(value),
+        None => growing_fit(layer, d, (nx, ny), (i, j), current),
+    }
+}
+
+/// [`fit`] by summing each window's donors, from the first window (r = 2) on.
+fn growing_fit(
     layer: &[u8],
     d: [&[f64]; 2],
     (nx, ny): (usize, usize),
@@ -181,6 +305,50 @@ fn fit(
     })
 }
 
+/// [`fit`] in the first window, for a node whose window lies inside the array, with
+/// the inverse from `cache`: the same operations in the same order as the general loop.
+fn first_window_fit(
+    layer: &[u8],
+    d: [&[f64]; 2],
+    nx: usize,
+    (i, j): (usize, usize),
+    current: u8,
+    cache: &mut FitCache,
+) -> Option<[f64; 2]> {
+    let r = FIRST_RADIUS as usize;
+    let side = 2 * r + 1;
+    if i < r || j < r || i + r >= nx || (j + r + 1) * nx > layer.len() {
+        return None;
+    }
+    let mut pattern = 0u32;
+    for b in 0..side {
+        let start = (j + b - r) * nx + i - r;
+        for (a, &l) in layer[start..start + side].iter().enumerate() {
+            pattern |= u32::from(l < current) << (b * side + a);
+        }
+    }
+    let row = cache.row(pattern)?;
+    let mut rhs = [[0.0; 3]; 2];
+    for b in 0..side {
+        let moments = &MOMENTS[b + LAST_RADIUS as usize - r];
+        let start = (j + b - r) * nx + i - r;
+        for a in 0..side {
+            if pattern & (1 << (b * side + a)) == 0 {
+                continue;
+            }
+            let m = &moments[a + LAST_RADIUS as usize - r];
+            for c in 0..2 {
+                let v = d[c][start + a];
+                rhs[c][0] += m[1] * v;
+                rhs[c][1] += m[2] * v;
+                rhs[c][2] += m[0] * v;
+            }
+        }
+    }
+    let c = |rhs: [f64; 3]| row[0] * rhs[0] + row[1] * rhs[1] + row[2] * rhs[2];
+    Some([c(rhs[0]), c(rhs[1])])
+}
+
 fn norm1(m: &[[f64; 3]; 3]) -> f64 {
     (0..3)
         .map(|c| (0..3).map(|r| m[r][c].abs()).sum::<f64>())
@@ -232,13 +400,12 @@ mod tests {
         let mut layer = vec![0; n * n];
         let [a, b] = &mut d;
         extrapolate(
-            &Team::new(1),
             phi,
             [a, b],
             &mut layer,
             (n, n),
             layers,
-            &mut Vec::new(),
+            &mut Scratch::default(),
         )
         .expect("a disc is fittable");
         (layer, d)
@@ -317,6 +484,51 @@ mod tests {
     }
 
     #[test]
+    fn the_cached_first_window_repeats_the_summed_fit_bit_for_bit() {
+        // Random donor patterns around each node, sparse enough that some cannot be
+        // fitted in the first window; thousands of patterns, so that some collide in the
+        // cache's slots.
+        let (n, current) = (12, 2);
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut random = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut cache = FitCache {
+            slots: vec![(EMPTY, None); FIT_CACHE_SLOTS],
+        };
+        let (mut cached, mut grown) = (0, 0);
+        for _ in 0..200 {
+            let layer: Vec<u8> = (0..n * n)
+                .map(|_| if random() % 6 == 0 { 0 } else { current })
+                .collect();
+            let d: [Vec<f64>; 2] = std::array::from_fn(|_| {
+                (0..n * n)
+                    .map(|_| (random() % 2001) as f64 / 1000.0 - 1.0)
+                    .collect()
+            });
+            let d = [d[0].as_slice(), d[1].as_slice()];
+            for (i, j) in (2..n - 2).flat_map(|j| (2..n - 2).map(move |i| (i, j))) {
+                let summed = growing_fit(&layer, d, (n, n), (i, j), current);
+                match first_window_fit(&layer, d, n, (i, j), current, &mut cache) {
+                    Some(value) => {
+                        let summed = summed.expect("the first window fits it");
+                        assert_eq!(value.map(f64::to_bits), summed.map(f64::to_bits));
+                        cached += 1;
+                    }
+                    None => grown += 1,
+                }
+            }
+        }
+        assert!(
+            cached > 1000 && grown > 100,
+            "{cached} cached, {grown} grown"
+        );
+    }
+
+    #[test]
     fn a_lone_solid_node_cannot_be_fitted_and_the_error_names_the_node() {
         let n = 9;
         let mut phi = vec![1.0; n * n];
@@ -324,16 +536,8 @@ mod tests {
         let mut d = [vec![0.0; n * n], vec![0.0; n * n]];
         let mut layer = vec![0; n * n];
         let [a, b] = &mut d;
-        let err = extrapolate(
-            &Team::new(1),
-            &phi,
-            [a, b],
-            &mut layer,
-            (n, n),
-            3,
-            &mut Vec::new(),
-        )
-        .unwrap_err();
+        let err =
+            extrapolate(&phi, [a, b], &mut layer, (n, n), 3, &mut Scratch::default()).unwrap_err();
         assert_eq!(err.layer, 1);
         assert_eq!(err.donors, 1);
         assert!(
@@ -352,16 +556,8 @@ mod tests {
         let mut d = [vec![0.0; n * n], vec![0.0; n * n]];
         let mut layer = vec![0; n * n];
         let [a, b] = &mut d;
-        let err = extrapolate(
-            &Team::new(1),
-            &phi,
-            [a, b],
-            &mut layer,
-            (n, n),
-            2,
-            &mut Vec::new(),
-        )
-        .unwrap_err();
+        let err =
+            extrapolate(&phi, [a, b], &mut layer, (n, n), 2, &mut Scratch::default()).unwrap_err();
         assert_eq!(err.layer, 1);
         assert!(err.donors >= MIN_DONORS);
     }

@@ -93,12 +93,10 @@ mod tests {
         let mut d = [vec![0.0; n * n], vec![0.0; n * n]];
         let mut layer = vec![0; n * n];
         let [a, b] = &mut d;
-        let mut fronts = Vec::new();
-        let team = crate::team::Team::new(1);
-        band::extrapolate(&team, phi, [a, b], &mut layer, (n, n), layers, &mut fronts)
-            .expect("fittable");
+        let mut scratch = band::Scratch::default();
+        band::extrapolate(phi, [a, b], &mut layer, (n, n), layers, &mut scratch).expect("fittable");
         let mut out = phi.to_vec();
-        band_distance(&mut out, &layer, (n, n), &fronts);
+        band_distance(&mut out, &layer, (n, n), &scratch.fronts);
         (layer, out)
     }
 

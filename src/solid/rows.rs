@@ -1,6 +1,6 @@
-//! Solid work shared among the run's team: a window's rows, or a list of band nodes,
-//! split into one contiguous share per member. Each member writes only its share of the
-//! outputs, handed to it as its own slices, so no two members touch the same memory.
+//! Solid work shared among the run's team: a window's rows, split into one contiguous
+//! share per member. Each member writes only its share of the outputs, handed to it as
+//! its own slices, so no two members touch the same memory.
 
 use crate::team::Team;
 use std::ops::Range;
@@ -49,42 +49,6 @@ pub(crate) fn for_rows<const N: usize>(
     });
 }
 
-/// `f(0), …, f(n − 1)`, computed by the team in shares when there are enough: for a
-/// few hundred band fits the second core spends longer fetching the window's lines from
-/// the first than it saves (`examples/fsi_steps`: the sheet's fits took 41 µs per step
-/// alone, 27 + 42 µs shared).
-pub(crate) fn map<T: Send + Clone>(
-    team: &Team,
-    n: usize,
-    fill: T,
-    f: impl Fn(usize) -> T + Sync,
-) -> Vec<T> {
-    let mut out = vec![fill; n];
-    if team.members() == 1 || n < 256 {
-        for (k, v) in out.iter_mut().enumerate() {
-            *v = f(k);
-        }
-        return out;
-    }
-    let ranges = shares(n, team.members());
-    let mut parts = Vec::with_capacity(ranges.len());
-    let mut rest = out.as_mut_slice();
-    for r in &ranges {
-        let (mine, after) = rest.split_at_mut(r.len());
-        parts.push(Mutex::new(Some(mine)));
-        rest = after;
-    }
-    team.run(&|m| {
-        if let Some(mine) = parts[m].lock().expect("taken once").take() {
-            for (v, k) in mine.iter_mut().zip(ranges[m].clone()) {
-                *v = f(k);
-            }
-        }
-    });
-    drop(parts);
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -117,7 +81,5 @@ mod tests {
             }
         });
         assert!(out.iter().enumerate().all(|(k, &v)| v == k as f64));
-        let squares = map(&team, 100, 0usize, |k| k * k);
-        assert!(squares.iter().enumerate().all(|(k, &v)| v == k * k));
     }
 }

@@ -125,8 +125,8 @@ struct Work {
     /// `flags` belong to the current layers: the face pass and the next step's rates
     /// share one computation.
     flags_current: bool,
-    /// The band's nodes, layer by layer.
-    fronts: Vec<Vec<usize>>,
+    /// The band's nodes, layer by layer, and its fits' scratch.
+    band: band::Scratch,
 }
 
 fn solid_error(index: usize, what: String) -> Error {
@@ -205,7 +205,7 @@ impl WindowedBody {
             w.phi[k] = w.level(k);
             w.layer[k] = if w.phi[k] < 0.0 { 0 } else { NO_LAYER };
         }
-        w.extrapolate(&Team::new(1))?;
+        w.extrapolate()?;
         let ring = w.ring_nodes();
         w.previous_u = [vec![f64::NAN; ring], vec![f64::NAN; ring]];
         w.remember_velocity(domain, u);
@@ -316,7 +316,7 @@ impl WindowedBody {
     }
 
     /// Layers from φ and the band's d; checks that the outer layer carries no stress.
-    fn extrapolate(&mut self, team: &Team) -> Result<()> {
+    fn extrapolate(&mut self) -> Result<()> {
         self.work.flags_current = false;
         for (p, l) in self.phi.iter_mut().zip(&self.layer) {
             if *l == NO_LAYER {
@@ -325,7 +325,7 @@ impl WindowedBody {
         }
         let [dx, dy] = &mut self.d;
         let (dx, dy) = (dx.as_mut_slice(), dy.as_mut_slice());
-        band::extrapolate(team, &self.phi, [dx, dy], &mut self.layer, (self.size[0], self.size[1]), self.layers, &mut self.work.fronts).map_err(|e| {
+        band::extrapolate(&self.phi, [dx, dy], &mut self.layer, (self.size[0], self.size[1]), self.layers, &mut self.work.band).map_err(|e| {
             let (i, j) = (self.origin[0] + e.node.0 as isize, self.origin[1] + e.node.1 as isize);
             solid_error(
                 self.index,
@@ -345,15 +345,16 @@ impl WindowedBody {
             }
         }
         // The first layer's distance comes from the slope of φ₀(ξ) over layers 0–2.
-        self.relabel(team, |l| l == 1 || l == 2);
+        self.relabel_first_layers();
         super::reinit::band_distance(
             &mut self.phi,
             &self.layer,
             (self.size[0], self.size[1]),
-            &self.work.fronts,
+            &self.work.band.fronts,
         );
         self.refresh_images();
-        for k in 0..self.phi.len() {
+        let outer = self.work.band.fronts.last().map_or(&[][..], Vec::as_slice);
+        for &k in outer {
             match self.layer[k] {
                 NO_LAYER | 0 => {}
                 l => {
@@ -429,7 +430,7 @@ impl WindowedBody {
         self.relabel(team, |l| l != NO_LAYER);
         self.keep_far_band_fluid();
         self.refresh_images();
-        self.extrapolate(team)?;
+        self.extrapolate()?;
         self.follow(domain);
         Ok(())
     }
@@ -443,6 +444,17 @@ impl WindowedBody {
         for (p, &l) in self.phi.iter_mut().zip(&self.layer) {
             if l != NO_LAYER && l >= 2 && *p < 0.0 {
                 *p = f64::MIN_POSITIVE;
+            }
+        }
+    }
+
+    /// φ = φ₀(x − d) at the band's first two layers, from their lists: a few hundred
+    /// nodes, not worth a pass over the window or the team.
+    fn relabel_first_layers(&mut self) {
+        let w = self.size[0];
+        for front in self.work.band.fronts.iter().take(2) {
+            for &k in front {
+                self.phi[k] = self.level_at(k % w, k / w, k);
             }
         }
     }
