@@ -244,10 +244,16 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
     for_rows(team, w, h, [a0, a1, a2, b0, b1, b2], |rows, parts| {
         let [x0, x1, x2, y0, y1, y2] = parts;
         let mut outs = [[x0, x1, x2], [y0, y1, y2]];
-        // Per row, the faces that carry stress: their column and H, and their ∇d.
+        // Per row, the faces that carry stress: their H, and whether their node's whole
+        // 3 × 3 block has d (then their ∇d comes straight from the arrays, as one run
+        // over the row); the others, at the band's edge, listed with their ∇d.
+        let mut weights = vec![0.0; w];
+        let mut direct = vec![false; w];
         let mut faces: Vec<(usize, f64)> = vec![(0, 0.0); w];
         let mut grad: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; w]);
+        let mut run: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; w]);
         let mut stress: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; w]);
+        let mut run_stress: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; w]);
         let [dx, dy] = view.d;
         for b in rows.clone() {
             let local = (b - rows.start) * w;
@@ -259,46 +265,34 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
             for (x_face, out) in [true, false].into_iter().zip(outs.iter_mut()) {
                 let mut n = 0;
                 let (across, along) = if x_face { (1, w) } else { (w, 1) };
-                for a in 0..w {
+                // The columns of the first and last direct face: a run.
+                let (mut first, mut last) = (usize::MAX, 0);
+                let a_first = usize::from(x_face);
+                if !x_face && b == 0 {
+                    continue;
+                }
+                for a in a_first..w {
                     let (ai, bi) = (a as isize, b as isize);
+                    weights[a] = 0.0;
+                    direct[a] = false;
                     if (inputs.skip)(ai, bi) {
                         continue;
                     }
                     let k = b * w + a;
-                    if view.flags[k] & INNER != 0 {
-                        // The whole 3 × 3 block has d, both of the face's nodes with it:
-                        // the gradient straight from the arrays, in x_face_gradient's and
-                        // y_face_gradient's order.
-                        let p = k - across;
-                        let weight =
-                            smoothed_heaviside(0.5 * (inputs.phi[k] + inputs.phi[p]), inputs.blur);
-                        if weight == 0.0 {
-                            continue;
-                        }
-                        let normal = |d: &[f64]| d[k] - d[p];
-                        let tangential = |d: &[f64]| {
-                            (d[k + along] + d[p + along] - d[k - along] - d[p - along]) / 4.0
-                        };
-                        let g = if x_face {
-                            [normal(dx), tangential(dx), normal(dy), tangential(dy)]
-                        } else {
-                            [tangential(dx), normal(dx), tangential(dy), normal(dy)]
-                        };
-                        for q in 0..4 {
-                            grad[q][n] = g[q];
-                        }
-                        faces[n] = (a, weight);
-                        n += 1;
+                    let p = k - across;
+                    if view.layer[k] == NO_LAYER || view.layer[p] == NO_LAYER {
                         continue;
                     }
-                    let (pa, pb) = if x_face { (ai - 1, bi) } else { (ai, bi - 1) };
-                    if !view.has(ai, bi) || !view.has(pa, pb) {
-                        continue;
-                    }
-                    let p = pb as usize * w + pa as usize;
                     let weight =
                         smoothed_heaviside(0.5 * (inputs.phi[k] + inputs.phi[p]), inputs.blur);
                     if weight == 0.0 {
+                        continue;
+                    }
+                    weights[a] = weight;
+                    if view.flags[k] & INNER != 0 {
+                        direct[a] = true;
+                        first = first.min(a);
+                        last = a;
                         continue;
                     }
                     // Rows r = 0, 1, 2 of a block are tangential offsets −1, 0, 1. A row
@@ -367,6 +361,55 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                 for (f, &(a, weight)) in faces[..n].iter().enumerate() {
                     for q in 0..3 {
                         out[q][local + a] = weight * stress[q][f];
+                    }
+                }
+                if first > last {
+                    continue;
+                }
+                // Every node from `first` to `last` lies at least one from the window's
+                // edges (the run's ends have whole 3 × 3 blocks), so the stencils of the
+                // faces between, direct or not, stay in the arrays; only the direct
+                // ones' stress is kept.
+                let len = last + 1 - first;
+                let at = |offset: isize| {
+                    let start = (b * w + first).wrapping_add_signed(offset);
+                    start..start + len
+                };
+                let (up, down) = (along as isize, -(along as isize));
+                let behind = -(across as isize);
+                for (c, d) in [dx, dy].into_iter().enumerate() {
+                    let (here, back) = (&d[at(0)], &d[at(behind)]);
+                    let (here_up, back_up) = (&d[at(up)], &d[at(behind + up)]);
+                    let (here_down, back_down) = (&d[at(down)], &d[at(behind + down)]);
+                    let (normal, tangential) = if x_face {
+                        (2 * c, 2 * c + 1)
+                    } else {
+                        (2 * c + 1, 2 * c)
+                    };
+                    for (g, (h, p)) in run[normal][..len].iter_mut().zip(here.iter().zip(back)) {
+                        *g = h - p;
+                    }
+                    for (f, g) in run[tangential][..len].iter_mut().enumerate() {
+                        *g = (here_up[f] + back_up[f] - here_down[f] - back_down[f]) / 4.0;
+                    }
+                }
+                let [s0, s1, s2] = &mut run_stress;
+                stress_faces(
+                    Width::X8,
+                    [
+                        &run[0][..len],
+                        &run[1][..len],
+                        &run[2][..len],
+                        &run[3][..len],
+                    ],
+                    [&mut s0[..len], &mut s1[..len], &mut s2[..len]],
+                    inputs.material,
+                );
+                for a in first..=last {
+                    if direct[a] {
+                        for q in 0..3 {
+                            out[q][local + a] = weights[a] * run_stress[q][a - first];
+                        }
                     }
                 }
             }
@@ -569,6 +612,102 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn every_face_is_the_reference_stress_of_its_block_weighted_by_h() {
+        // A disc of d's layers in a window, a smooth non-rigid d: each face the pass
+        // stores must be x/y_face_gradient + cauchy_stress of its block, times H of its
+        // mean φ; every other face 0.
+        let (w, h, radius) = (24, 22, 6.3);
+        let layers = 5;
+        let mut layer = vec![NO_LAYER; w * h];
+        let mut phi = vec![f64::INFINITY; w * h];
+        let mut d = [vec![0.0; w * h], vec![0.0; w * h]];
+        for k in 0..w * h {
+            let (x, y) = ((k % w) as f64 - 11.7, (k / w) as f64 - 10.2);
+            let p = x.hypot(y) - radius;
+            if p < layers as f64 {
+                layer[k] = p.max(0.0).ceil() as u8;
+                phi[k] = p;
+                d[0][k] = 0.004 * x * y + 0.01 * y;
+                d[1][k] = -0.003 * x * x + 0.002 * y * y;
+            }
+        }
+        let mut flags = Vec::new();
+        stencil_flags(&layer, (w, h), &mut flags);
+        let view = View {
+            w,
+            h,
+            d: [&d[0], &d[1]],
+            layer: &layer,
+            flags: &flags,
+        };
+        let material = Material {
+            shear_modulus: 1e-3,
+            bulk_modulus: 2e-3,
+        };
+        let inputs = FaceInputs {
+            phi: &phi,
+            blur: 1.5,
+            material,
+            skip: |_, _| false,
+            walls: [false; 4],
+        };
+        let mut sx: [Vec<f64>; 3] = std::array::from_fn(|_| vec![f64::NAN; w * h]);
+        let mut sy: [Vec<f64>; 3] = std::array::from_fn(|_| vec![f64::NAN; w * h]);
+        {
+            let [x0, x1, x2] = &mut sx;
+            let [y0, y1, y2] = &mut sy;
+            face_stress(&Team::new(1), view, &inputs, [x0, x1, x2], [y0, y1, y2])
+                .expect("the band covers every stressed face");
+        }
+        let mut stressed = 0;
+        for (x_face, out) in [(true, &sx), (false, &sy)] {
+            for b in 1..h - 1 {
+                for a in 1..w - 1 {
+                    let k = b * w + a;
+                    let p = if x_face { k - 1 } else { k - w };
+                    let weight = smoothed_heaviside(0.5 * (phi[k] + phi[p]), 1.5);
+                    let expected = if weight > 0.0 {
+                        stressed += 1;
+                        let block = |c: usize| -> [[f64; 2]; 3] {
+                            std::array::from_fn(|r| {
+                                std::array::from_fn(|q| {
+                                    let (na, nb) = if x_face {
+                                        (a - 1 + q, b - 1 + r)
+                                    } else {
+                                        (a - 1 + r, b - 1 + q)
+                                    };
+                                    d[c][nb * w + na]
+                                })
+                            })
+                        };
+                        let g = if x_face {
+                            x_face_gradient(block(0), block(1))
+                        } else {
+                            y_face_gradient(block(0), block(1))
+                        };
+                        lbrmt_kernels::stress::cauchy_stress(g, material).map(|v| weight * v)
+                    } else {
+                        [0.0; 3]
+                    };
+                    let scale = expected.iter().fold(1e-300_f64, |m, v| m.max(v.abs()));
+                    for q in 0..3 {
+                        let ulps =
+                            (out[q][k] - expected[q]).abs() / lbrmt_kernels::agreement::ulp(scale);
+                        assert!(
+                            ulps <= lbrmt_kernels::stress::LANE_ULPS,
+                            "{} face at ({a}, {b}), component {q}: {} vs {} ({ulps} ulps)",
+                            if x_face { "x" } else { "y" },
+                            out[q][k],
+                            expected[q]
+                        );
+                    }
+                }
+            }
+        }
+        assert!(stressed > 300, "{stressed} faces carry stress");
     }
 
     #[test]
