@@ -8,7 +8,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::band::NO_LAYER;
-use super::rows::for_rows;
+use super::rows::{for_rows, for_rows_with};
 use crate::team::Team;
 use lbrmt_kernels::advect::{eno2_masked, rate_row_lanes};
 use lbrmt_kernels::fused::Width;
@@ -33,6 +33,8 @@ pub(crate) struct View<'a> {
 const FULL: u8 = 1;
 /// The node's 3 × 3 block has d: every face stencil stored at it is complete.
 const INNER: u8 = 2;
+/// The bit of the node itself in [`View::axis_usable`].
+const CENTRE: u8 = 1 << 2;
 
 /// Per node, [`FULL`] and [`INNER`] from the layers of a `w × h` window.
 pub(crate) fn stencil_flags(layer: &[u8], (w, h): (usize, usize), flags: &mut Vec<u8>) {
@@ -57,40 +59,44 @@ pub(crate) fn stencil_flags(layer: &[u8], (w, h): (usize, usize), flags: &mut Ve
         for (o, &l) in out.iter_mut().zip(row) {
             *o = own(l);
         }
-        // Near pairs: a − 1 and a + 1.
-        let mut near = vec![0u8; w];
-        for (n, q) in near[1..w - 1].iter_mut().zip(row.windows(3)) {
-            let both = own(q[0]) & own(q[2]);
-            *n = ((both & HAS) * NEAR) | ((both & SOLID) * (SOLID_NEAR / SOLID));
+        // Near pairs: a − 1 and a + 1; far pairs: a − 2 and a + 2.
+        for a in 1..w - 1 {
+            let both = own(row[a - 1]) & own(row[a + 1]);
+            out[a] |= ((both & HAS) * NEAR) | ((both & SOLID) * (SOLID_NEAR / SOLID));
         }
-        let mut far = vec![0u8; w];
-        if w >= 5 {
-            for (f, q) in far[2..w - 2].iter_mut().zip(row.windows(5)) {
-                let both = own(q[0]) & own(q[4]);
-                *f = ((both & HAS) * FAR) | ((both & SOLID) * (SOLID_FAR / SOLID));
-            }
-        }
-        for ((o, n), f) in out.iter_mut().zip(&near).zip(&far) {
-            *o |= n | f;
+        for a in 2..w.saturating_sub(2) {
+            let both = own(row[a - 2]) & own(row[a + 2]);
+            out[a] |= ((both & HAS) * FAR) | ((both & SOLID) * (SOLID_FAR / SOLID));
         }
     }
+    // The 3 × 3 block: its three rows each have the node and both neighbours. Bitwise
+    // `&` and `|` on the conditions rather than `&&`, so that the rows vectorise.
+    let triple = HAS | NEAR;
+    let solid_pairs = SOLID_NEAR | SOLID_FAR;
     for b in 1..h - 1 {
-        for a in 1..w - 1 {
-            let k = b * w + a;
-            let (below, here, above) = (runs[k - w], runs[k], runs[k + w]);
-            // The 3 × 3 block: its three rows each have the node and both neighbours.
-            let triple = HAS | NEAR;
-            let inner = (below & here & above & triple) == triple;
-            let full = inner
-                && b >= 2
-                && b + 2 < h
-                && here & FAR != 0
-                && runs[k - 2 * w] & HAS != 0
-                && runs[k + 2 * w] & HAS != 0
-                && (here & SOLID == 0
-                    || (here & (SOLID_NEAR | SOLID_FAR) == (SOLID_NEAR | SOLID_FAR)
-                        && (below & above & runs[k - 2 * w] & runs[k + 2 * w]) & SOLID != 0));
-            flags[k] = (u8::from(inner) * INNER) | (u8::from(full) * FULL);
+        let row = |r: usize| &runs[r * w..(r + 1) * w];
+        let (below, here, above) = (row(b - 1), row(b), row(b + 1));
+        let out = &mut flags[b * w..(b + 1) * w];
+        if b >= 2 && b + 2 < h {
+            let (far_below, far_above) = (row(b - 2), row(b + 2));
+            for a in 1..w - 1 {
+                let (n, s, e) = (below[a], here[a], above[a]);
+                let inner = (n & s & e & triple) == triple;
+                let fluid_or_deep = (s & SOLID == 0)
+                    | ((s & solid_pairs == solid_pairs)
+                        & ((n & e & far_below[a] & far_above[a]) & SOLID != 0));
+                let full = inner
+                    & (s & FAR != 0)
+                    & (far_below[a] & HAS != 0)
+                    & (far_above[a] & HAS != 0)
+                    & fluid_or_deep;
+                out[a] = (u8::from(inner) * INNER) | (u8::from(full) * FULL);
+            }
+        } else {
+            for a in 1..w - 1 {
+                let inner = (below[a] & here[a] & above[a] & triple) == triple;
+                out[a] = u8::from(inner) * INNER;
+            }
         }
     }
 }
@@ -105,8 +111,8 @@ impl View<'_> {
             && self.layer[b as usize * self.w + a as usize] != NO_LAYER
     }
 
-    /// Which of the five nodes along `axis` (offsets −2..2) ENO2 may use at node (a, b)
-    /// for the velocity component `u` along that axis.
+    /// Which of the five nodes along `axis` (offsets −2..2, bits 0..5) ENO2 may use at
+    /// node (a, b) for the velocity component `u` along that axis.
     ///
     /// At a solid node, stencils that stay inside the body are preferred: a band value
     /// is a linear extrapolation, off by O(h² ∂²d) wherever d is curved, so a difference
@@ -117,47 +123,65 @@ impl View<'_> {
     /// holds the far downwind node: in thinner parts, dropping the upwind stencil
     /// removes the dissipation that keeps them stable (the `rotor`'s tips blew up at
     /// step 5 140 without this condition).
-    fn axis_mask(&self, (a, b): (isize, isize), axis: usize, u: f64) -> [bool; 5] {
+    fn axis_usable(&self, (a, b): (isize, isize), axis: usize, u: f64) -> u8 {
         let (w, h) = (self.w as isize, self.h as isize);
-        let layers: [Option<u8>; 5] = if a >= 2 && b >= 2 && a + 2 < w && b + 2 < h {
+        let (mut has, mut solid) = (0u8, 0u8);
+        if a >= 2 && b >= 2 && a + 2 < w && b + 2 < h {
             // Inside the window's edges, as a band node is unless a wall clips it.
             let (k, step) = ((b * w + a) as usize, if axis == 0 { 1 } else { self.w });
-            std::array::from_fn(|o| Some(self.layer[k + o * step - 2 * step]))
+            for o in 0..5 {
+                let l = self.layer[k + o * step - 2 * step];
+                has |= u8::from(l != NO_LAYER) << o;
+                solid |= u8::from(l == 0) << o;
+            }
         } else {
-            std::array::from_fn(|o| {
+            for o in 0..5 {
                 let off = o as isize - 2;
                 let (x, y) = if axis == 0 {
                     (a + off, b)
                 } else {
                     (a, b + off)
                 };
-                (x >= 0 && y >= 0 && x < w && y < h)
-                    .then(|| self.layer[y as usize * self.w + x as usize])
-            })
-        };
-        let has = layers.map(|l| l.is_some_and(|l| l != NO_LAYER));
-        if layers[2] != Some(0) {
+                if x >= 0 && y >= 0 && x < w && y < h {
+                    let l = self.layer[y as usize * self.w + x as usize];
+                    has |= u8::from(l != NO_LAYER) << o;
+                    solid |= u8::from(l == 0) << o;
+                }
+            }
+        }
+        if solid & CENTRE == 0 {
             return has;
         }
-        let solid = layers.map(|l| l == Some(0));
+        let bit = |o: u8| solid & (1 << o) != 0;
         let (upwind, far_downwind) = if u > 0.0 {
-            (solid[0] && solid[1], solid[4])
+            (bit(0) && bit(1), bit(4))
         } else {
-            (solid[3] && solid[4], solid[0])
+            (bit(3) && bit(4), bit(0))
         };
-        let centred = solid[1] && solid[3] && far_downwind;
+        let centred = bit(1) && bit(3) && far_downwind;
         if upwind || centred { solid } else { has }
     }
 
-    /// The rate at a node whose stencil lacks some d or reaches out of the body: ENO2
-    /// where it can (see [`View::axis_mask`]), first order where it cannot (SPEC §4
-    /// step 2).
-    fn masked_rate(&self, a: usize, b: usize, u: f64, v: f64) -> [f64; 2] {
+    /// Both axes' [`View::axis_usable`] at node (a, b), x in the low byte: what
+    /// [`View::masked_rate`] needs besides d, the same for both Heun stages of a step.
+    fn usable(&self, a: usize, b: usize, u: f64, v: f64) -> u16 {
         let (ai, bi) = (a as isize, b as isize);
-        let masks = [
-            self.axis_mask((ai, bi), 0, u),
-            self.axis_mask((ai, bi), 1, v),
-        ];
+        u16::from(self.axis_usable((ai, bi), 0, u))
+            | (u16::from(self.axis_usable((ai, bi), 1, v)) << 8)
+    }
+
+    /// The rate at a node whose stencil lacks some d or reaches out of the body: ENO2
+    /// where it can (see [`View::axis_usable`]), first order where it cannot (SPEC §4
+    /// step 2).
+    #[cfg(test)]
+    fn masked_rate(&self, a: usize, b: usize, u: f64, v: f64) -> [f64; 2] {
+        self.masked_rate_with(a, b, u, v, self.usable(a, b, u, v))
+    }
+
+    /// [`View::masked_rate`] with the node's [`View::usable`] known.
+    fn masked_rate_with(&self, a: usize, b: usize, u: f64, v: f64, usable: u16) -> [f64; 2] {
+        let masks = [usable as u8, (usable >> 8) as u8];
+        let has = masks.map(|m| std::array::from_fn(|o| m & (1 << o) != 0));
         let k = b * self.w + a;
         let steps = [1, self.w];
         std::array::from_fn(|c| {
@@ -165,51 +189,140 @@ impl View<'_> {
             // A masked-out offset is never read, so it may lie outside the window.
             let q = |axis: usize| -> [f64; 5] {
                 std::array::from_fn(|o| {
-                    if masks[axis][o] {
+                    if has[axis][o] {
                         d[k + o * steps[axis] - 2 * steps[axis]]
                     } else {
                         0.0
                     }
                 })
             };
-            let grad = (
-                eno2_masked(q(0), masks[0], u),
-                eno2_masked(q(1), masks[1], v),
-            );
+            let grad = (eno2_masked(q(0), has[0], u), eno2_masked(q(1), has[1], v));
             let own = if c == 0 { u } else { v };
             own - (u * grad.0 + v * grad.1)
         })
     }
 }
 
-/// r = ū − (ū·∇) d at every node that has d, 0 elsewhere.
-pub(crate) fn rates(team: &Team, view: View, ubar: [&[f64]; 2], out: [&mut [f64]; 2]) {
+/// The rate r = ū − (ū·∇) d of row `b` into `rx`, `ry` (0 where there is no d). At the
+/// nodes that take the masked path, `usable` is either found and stored (`Find`) or
+/// taken from the first stage (`Known`): the layers and ū are the same for both.
+fn rate_row(
+    view: &View,
+    ubar: [&[f64]; 2],
+    b: usize,
+    [rx, ry]: [&mut [f64]; 2],
+    mut usable: Usable,
+) {
     let (w, h) = (view.w, view.h);
-    for_rows(team, w, h, out, |rows, [rx, ry]| {
-        for b in rows.clone() {
-            let local = (b - rows.start) * w;
-            let (rx, ry) = (&mut rx[local..local + w], &mut ry[local..local + w]);
-            if b >= 2 && b + 2 < h && w > 4 {
-                let dx: [&[f64]; 5] =
-                    std::array::from_fn(|r| &view.d[0][(b + r - 2) * w..(b + r - 1) * w]);
-                let dy: [&[f64]; 5] =
-                    std::array::from_fn(|r| &view.d[1][(b + r - 2) * w..(b + r - 1) * w]);
-                rate_row_lanes(
-                    Width::X8,
-                    dx,
-                    dy,
-                    &ubar[0][b * w + 2..(b + 1) * w - 2],
-                    &ubar[1][b * w + 2..(b + 1) * w - 2],
-                    &mut rx[2..w - 2],
-                    &mut ry[2..w - 2],
+    if b >= 2 && b + 2 < h && w > 4 {
+        let dx: [&[f64]; 5] = std::array::from_fn(|r| &view.d[0][(b + r - 2) * w..(b + r - 1) * w]);
+        let dy: [&[f64]; 5] = std::array::from_fn(|r| &view.d[1][(b + r - 2) * w..(b + r - 1) * w]);
+        rate_row_lanes(
+            Width::X8,
+            dx,
+            dy,
+            &ubar[0][b * w + 2..(b + 1) * w - 2],
+            &ubar[1][b * w + 2..(b + 1) * w - 2],
+            &mut rx[2..w - 2],
+            &mut ry[2..w - 2],
+        );
+    }
+    for a in 0..w {
+        let k = b * w + a;
+        if view.layer[k] == NO_LAYER {
+            (rx[a], ry[a]) = (0.0, 0.0);
+        } else if view.flags[k] & FULL == 0 {
+            let (u, v) = (ubar[0][k], ubar[1][k]);
+            let mask = match &mut usable {
+                Usable::Find(row) => {
+                    row[a] = view.usable(a, b, u, v);
+                    row[a]
+                }
+                Usable::Known(row) => row[a],
+            };
+            [rx[a], ry[a]] = view.masked_rate_with(a, b, u, v, mask);
+        }
+    }
+}
+
+/// A row's [`View::usable`] stencils: to be found, or found by the first stage.
+enum Usable<'a> {
+    Find(&'a mut [u16]),
+    Known(&'a [u16]),
+}
+
+/// Heun's first stage (SPEC §4 step 2): r₁ = ū − (ū·∇) d at every node that has d (0
+/// elsewhere) and d* = d + r₁, by rows on the team; `usable` keeps the masked nodes'
+/// stencils for the second stage.
+pub(crate) fn first_stage(
+    team: &Team,
+    view: View,
+    ubar: [&[f64]; 2],
+    [r1x, r1y]: [&mut [f64]; 2],
+    [sx, sy]: [&mut [f64]; 2],
+    usable: &mut [u16],
+) {
+    let w = view.w;
+    for_rows_with(
+        team,
+        w,
+        view.h,
+        [r1x, r1y, sx, sy],
+        usable,
+        |rows, [rx, ry, sx, sy], usable| {
+            for b in rows.clone() {
+                let row = (b - rows.start) * w..(b - rows.start + 1) * w;
+                let (rx, ry) = (&mut rx[row.clone()], &mut ry[row.clone()]);
+                rate_row(
+                    &view,
+                    ubar,
+                    b,
+                    [rx, ry],
+                    Usable::Find(&mut usable[row.clone()]),
                 );
+                for (c, (star, r)) in [(&mut sx[row.clone()], &*rx), (&mut sy[row.clone()], &*ry)]
+                    .into_iter()
+                    .enumerate()
+                {
+                    let d = &view.d[c][b * w..(b + 1) * w];
+                    for ((s, &d), &r) in star.iter_mut().zip(d).zip(r) {
+                        *s = d + r;
+                    }
+                }
             }
-            for a in 0..w {
-                let k = b * w + a;
-                if view.layer[k] == NO_LAYER {
-                    (rx[a], ry[a]) = (0.0, 0.0);
-                } else if view.flags[k] & FULL == 0 {
-                    [rx[a], ry[a]] = view.masked_rate(a, b, ubar[0][k], ubar[1][k]);
+        },
+    );
+}
+
+/// Heun's second stage: r₂ from d* (`view`), then d += ½ (r₁ + r₂), by rows on the team.
+pub(crate) fn second_stage(
+    team: &Team,
+    view: View,
+    ubar: [&[f64]; 2],
+    r1: [&[f64]; 2],
+    d: [&mut [f64]; 2],
+    usable: &[u16],
+) {
+    let w = view.w;
+    for_rows(team, w, view.h, d, |rows, [dx, dy]| {
+        let mut r2 = [vec![0.0; w], vec![0.0; w]];
+        for b in rows.clone() {
+            let row = b * w..(b + 1) * w;
+            let [r2x, r2y] = &mut r2;
+            rate_row(
+                &view,
+                ubar,
+                b,
+                [r2x, r2y],
+                Usable::Known(&usable[row.clone()]),
+            );
+            let local = (b - rows.start) * w..(b - rows.start + 1) * w;
+            for (c, d) in [&mut dx[local.clone()], &mut dy[local.clone()]]
+                .into_iter()
+                .enumerate()
+            {
+                for ((d, &r1), &r2) in d.iter_mut().zip(&r1[c][row.clone()]).zip(&r2[c]) {
+                    *d += 0.5 * (r1 + r2);
                 }
             }
         }
@@ -497,7 +610,7 @@ mod tests {
         (layer, [dx, vec![0.0; w * h]])
     }
 
-    /// The x rate at node (a, 3) for ū = (u, 0), through the same path as [`rates`].
+    /// The x rate at node (a, 3) for ū = (u, 0), through the same path as a step's.
     fn rate_x(w: usize, layer: &[u8], d: &[Vec<f64>; 2], a: usize, u: f64) -> f64 {
         let mut flags = Vec::new();
         stencil_flags(layer, (w, 7), &mut flags);
@@ -510,8 +623,18 @@ mod tests {
         };
         let n = w * 7;
         let (mut rx, mut ry) = (vec![0.0; n], vec![0.0; n]);
+        let (mut sx, mut sy) = (vec![0.0; n], vec![0.0; n]);
         let (ux, uy) = (vec![u; n], vec![0.0; n]);
-        rates(&Team::new(1), view, [&ux, &uy], [&mut rx, &mut ry]);
+        let team = Team::new(1);
+        let stars = [&mut sx[..], &mut sy[..]];
+        first_stage(
+            &team,
+            view,
+            [&ux, &uy],
+            [&mut rx, &mut ry],
+            stars,
+            &mut vec![0; n],
+        );
         rx[3 * w + a]
     }
 

@@ -24,6 +24,24 @@ pub(crate) fn for_rows<const N: usize>(
     outs: [&mut [f64]; N],
     job: impl Fn(Range<usize>, [&mut [f64]; N]) + Sync,
 ) {
+    for_rows_with(team, w, h, outs, &mut [] as &mut [u8], |rows, parts, _| {
+        job(rows, parts)
+    });
+}
+
+/// A member's parts of a pass's outputs.
+type Share<'a, const N: usize, U> = ([&'a mut [f64]; N], &'a mut [U]);
+
+/// [`for_rows`] with one more output of another type, `extra` (`w` per row, or empty:
+/// then every member gets an empty part).
+pub(crate) fn for_rows_with<const N: usize, U: Send>(
+    team: &Team,
+    w: usize,
+    h: usize,
+    outs: [&mut [f64]; N],
+    extra: &mut [U],
+    job: impl Fn(Range<usize>, [&mut [f64]; N], &mut [U]) + Sync,
+) {
     let ranges = shares(h, team.members());
     let mut split: Vec<Vec<&mut [f64]>> = ranges.iter().map(|_| Vec::with_capacity(N)).collect();
     for out in outs {
@@ -34,17 +52,24 @@ pub(crate) fn for_rows<const N: usize>(
             rest = after;
         }
     }
-    let parts: Vec<Mutex<Option<[&mut [f64]; N]>>> = split
+    let per_row = if extra.is_empty() { 0 } else { w };
+    let mut rest = &mut extra[..per_row * h];
+    let parts: Vec<Mutex<Option<Share<N, U>>>> = split
         .into_iter()
-        .map(|v| Mutex::new(v.try_into().ok()))
+        .zip(&ranges)
+        .map(|(v, r)| {
+            let (mine, after) = std::mem::take(&mut rest).split_at_mut(r.len() * per_row);
+            rest = after;
+            Mutex::new(v.try_into().ok().map(|v| (v, mine)))
+        })
         .collect();
     team.run(&|m| {
         let mine = parts[m]
             .lock()
             .expect("a member's share is taken once")
             .take();
-        if let Some(mine) = mine {
-            job(ranges[m].clone(), mine);
+        if let Some((mine, extra)) = mine {
+            job(ranges[m].clone(), mine, extra);
         }
     });
 }

@@ -11,7 +11,9 @@
 
 use super::band::{self, NO_LAYER};
 use super::coupling::FILTER;
-use super::passes::{FaceInputs, View, divergence, face_stress, rates, stencil_flags};
+use super::passes::{
+    FaceInputs, View, divergence, face_stress, first_stage, second_stage, stencil_flags,
+};
 use super::rows::for_rows;
 use super::shape::PreparedShape;
 use super::{Body, BodyShape};
@@ -113,8 +115,10 @@ struct Work {
     tmp: Vec<f64>,
     ubar: [Vec<f64>; 2],
     r1: [Vec<f64>; 2],
-    r2: [Vec<f64>; 2],
     star: [Vec<f64>; 2],
+    /// The stencils of the nodes that take the masked path, from the first Heun stage
+    /// for the second.
+    usable: Vec<u16>,
     sx: [Vec<f64>; 3],
     sy: [Vec<f64>; 3],
     force: [Vec<f64>; 2],
@@ -384,9 +388,10 @@ impl WindowedBody {
         let [w, h] = self.size;
         let n = w * h;
         let work = &mut self.work;
-        for v in work.r1.iter_mut().chain(&mut work.r2).chain(&mut work.star) {
+        for v in work.r1.iter_mut().chain(&mut work.star) {
             v.resize(n, 0.0);
         }
+        work.usable.resize(n, 0);
         let ubar = [work.ubar[0].as_slice(), work.ubar[1].as_slice()];
         if !work.flags_current {
             stencil_flags(&self.layer, (w, h), &mut work.flags);
@@ -407,25 +412,16 @@ impl WindowedBody {
                 flags,
             }
         }
-        let [r1x, r1y] = &mut work.r1;
-        rates(team, view((w, h), &self.d, layer, flags), ubar, [r1x, r1y]);
-        for c in 0..2 {
-            for ((s, &d), &r) in work.star[c].iter_mut().zip(&self.d[c]).zip(&work.r1[c]) {
-                *s = d + r;
-            }
+        {
+            let [r1x, r1y] = &mut work.r1;
+            let [sx, sy] = &mut work.star;
+            let view = view((w, h), &self.d, layer, flags);
+            first_stage(team, view, ubar, [r1x, r1y], [sx, sy], &mut work.usable);
         }
-        let [r2x, r2y] = &mut work.r2;
-        rates(
-            team,
-            view((w, h), &work.star, layer, flags),
-            ubar,
-            [r2x, r2y],
-        );
-        for c in 0..2 {
-            for ((d, &r1), &r2) in self.d[c].iter_mut().zip(&work.r1[c]).zip(&work.r2[c]) {
-                *d += 0.5 * (r1 + r2);
-            }
-        }
+        let r1 = [work.r1[0].as_slice(), work.r1[1].as_slice()];
+        let [dx, dy] = &mut self.d;
+        let view = view((w, h), &work.star, layer, flags);
+        second_stage(team, view, ubar, r1, [dx, dy], &work.usable);
         // Nodes beyond the band have rate 0, so their d (0) is unchanged.
         self.relabel(team, |l| l != NO_LAYER);
         self.keep_far_band_fluid();
