@@ -1,7 +1,9 @@
 //! A fixed number of steps of a coupled bench case, for profilers:
 //! `cargo run --release --example fsi_steps [sheet|cavity-disc] [STEPS] [THREADS]`.
+//! With `--features phase-timers`, also the solid step's time per phase.
 use lbrmt::Simulation;
 use lbrmt::bench::FsiCase;
+use lbrmt::solid::phases::{Phase, total};
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -21,4 +23,15 @@ fn main() {
         1e6 * secs / steps as f64,
         (sim.nx() * sim.ny()) as f64 * steps as f64 / secs / 1e6
     );
+    let mut solid = 0.0;
+    for phase in Phase::ALL {
+        if let Some(t) = total(phase) {
+            let us = 1e6 * t.as_secs_f64() / steps as f64;
+            solid += us;
+            println!("  {:<18} {us:7.1} µs per step", format!("{phase:?}"));
+        }
+    }
+    if solid > 0.0 {
+        println!("  {:<18} {solid:7.1} µs per step", "solid, all phases");
+    }
 }

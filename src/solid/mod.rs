@@ -8,6 +8,7 @@
 pub mod band;
 mod coupling;
 mod passes;
+pub mod phases;
 mod reinit;
 mod rows;
 mod shape;

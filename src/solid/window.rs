@@ -14,6 +14,7 @@ use super::coupling::FILTER;
 use super::passes::{
     FaceInputs, View, divergence, face_stress, first_stage, second_stage, stencil_flags,
 };
+use super::phases::{Phase, timed};
 use super::rows::for_rows;
 use super::shape::PreparedShape;
 use super::{Body, BodyShape};
@@ -329,7 +330,8 @@ impl WindowedBody {
         }
         let [dx, dy] = &mut self.d;
         let (dx, dy) = (dx.as_mut_slice(), dy.as_mut_slice());
-        band::extrapolate(&self.phi, [dx, dy], &mut self.layer, (self.size[0], self.size[1]), self.layers, &mut self.work.band).map_err(|e| {
+        let (phi, layer, band) = (&self.phi, &mut self.layer, &mut self.work.band);
+        timed(Phase::Band, || band::extrapolate(phi, [dx, dy], layer, (self.size[0], self.size[1]), self.layers, band)).map_err(|e| {
             let (i, j) = (self.origin[0] + e.node.0 as isize, self.origin[1] + e.node.1 as isize);
             solid_error(
                 self.index,
@@ -348,15 +350,17 @@ impl WindowedBody {
                 _ => {}
             }
         }
-        // The first layer's distance comes from the slope of φ₀(ξ) over layers 0–2.
-        self.relabel_first_layers();
-        super::reinit::band_distance(
-            &mut self.phi,
-            &self.layer,
-            (self.size[0], self.size[1]),
-            &self.work.band.fronts,
-        );
-        self.refresh_images();
+        timed(Phase::BandDistance, || {
+            // The first layer's distance comes from the slope of φ₀(ξ) over layers 0–2.
+            self.relabel_first_layers();
+            super::reinit::band_distance(
+                &mut self.phi,
+                &self.layer,
+                (self.size[0], self.size[1]),
+                &self.work.band.fronts,
+            );
+            self.refresh_images();
+        });
         let outer = self.work.band.fronts.last().map_or(&[][..], Vec::as_slice);
         for &k in outer {
             match self.layer[k] {
@@ -384,7 +388,9 @@ impl WindowedBody {
     /// Steps 1–4: the filtered mid-step velocity, Heun + ENO2 advection of d on every
     /// node that has d, relabelling, the band; then the window follows the body.
     pub fn advect(&mut self, domain: &Domain, u: [&[f64]; 2], team: &Team) -> Result<()> {
-        self.advection_velocity(domain, u, team);
+        timed(Phase::AdvectionVelocity, || {
+            self.advection_velocity(domain, u, team)
+        });
         let [w, h] = self.size;
         let n = w * h;
         let work = &mut self.work;
@@ -394,7 +400,9 @@ impl WindowedBody {
         work.usable.resize(n, 0);
         let ubar = [work.ubar[0].as_slice(), work.ubar[1].as_slice()];
         if !work.flags_current {
-            stencil_flags(&self.layer, (w, h), &mut work.flags);
+            timed(Phase::Flags, || {
+                stencil_flags(&self.layer, (w, h), &mut work.flags)
+            });
             work.flags_current = true;
         }
         let (layer, flags) = (&self.layer, &work.flags);
@@ -416,18 +424,23 @@ impl WindowedBody {
             let [r1x, r1y] = &mut work.r1;
             let [sx, sy] = &mut work.star;
             let view = view((w, h), &self.d, layer, flags);
-            first_stage(team, view, ubar, [r1x, r1y], [sx, sy], &mut work.usable);
+            let usable = &mut work.usable;
+            timed(Phase::FirstStage, || {
+                first_stage(team, view, ubar, [r1x, r1y], [sx, sy], usable)
+            });
         }
         let r1 = [work.r1[0].as_slice(), work.r1[1].as_slice()];
         let [dx, dy] = &mut self.d;
         let view = view((w, h), &work.star, layer, flags);
-        second_stage(team, view, ubar, r1, [dx, dy], &work.usable);
+        timed(Phase::SecondStage, || {
+            second_stage(team, view, ubar, r1, [dx, dy], &work.usable)
+        });
         // Nodes beyond the band have rate 0, so their d (0) is unchanged.
-        self.relabel(team, |l| l != NO_LAYER);
+        timed(Phase::Relabel, || self.relabel(team, |l| l != NO_LAYER));
         self.keep_far_band_fluid();
         self.refresh_images();
         self.extrapolate()?;
-        self.follow(domain);
+        timed(Phase::Follow, || self.follow(domain));
         Ok(())
     }
 
@@ -743,10 +756,14 @@ impl WindowedBody {
         let [w, h] = self.size;
         let mut work = std::mem::take(&mut self.work);
         if !work.flags_current {
-            stencil_flags(&self.layer, (w, h), &mut work.flags);
+            timed(Phase::Flags, || {
+                stencil_flags(&self.layer, (w, h), &mut work.flags)
+            });
             work.flags_current = true;
         }
-        self.face_stress(team, &mut work.sx, &mut work.sy, &work.flags)?;
+        timed(Phase::FaceStress, || {
+            self.face_stress(team, &mut work.sx, &mut work.sy, &work.flags)
+        })?;
         let this = &*self;
         let anchor = self.anchor.map(|a| (a, a.angle(time).sin_cos()));
         // Driving force removed where the body is, the anchor's pull: per node.
@@ -787,14 +804,16 @@ impl WindowedBody {
             v.resize(w * h, 0.0);
         }
         let [wx, wy] = &mut work.force;
-        divergence(
-            team,
-            (w, h),
-            [&work.sx[0], &work.sx[1], &work.sx[2]],
-            [&work.sy[0], &work.sy[1], &work.sy[2]],
-            extra,
-            [wx, wy],
-        );
+        timed(Phase::Divergence, || {
+            divergence(
+                team,
+                (w, h),
+                [&work.sx[0], &work.sx[1], &work.sx[2]],
+                [&work.sy[0], &work.sy[1], &work.sy[2]],
+                extra,
+                [wx, wy],
+            )
+        });
         let [fx, fy] = f;
         // The owned range of a spanned axis: the period, without its images.
         let owned = |axis: usize| {
@@ -804,20 +823,22 @@ impl WindowedBody {
                 0..self.size[axis]
             }
         };
-        domain.columns(self.origin[0], w, &mut work.columns);
-        for b in owned(1) {
-            let Some((_, gj)) = domain.node(0, self.origin[1] + b as isize) else {
-                continue;
-            };
-            for a in owned(0) {
-                if let Some(gi) = work.columns[a] {
-                    let (k, g) = (b * w + a, domain.shape.idx(gi, gj));
-                    fx[g] += work.force[0][k];
-                    fy[g] += work.force[1][k];
-                    forced.push(g);
+        timed(Phase::Scatter, || {
+            domain.columns(self.origin[0], w, &mut work.columns);
+            for b in owned(1) {
+                let Some((_, gj)) = domain.node(0, self.origin[1] + b as isize) else {
+                    continue;
+                };
+                for a in owned(0) {
+                    if let Some(gi) = work.columns[a] {
+                        let (k, g) = (b * w + a, domain.shape.idx(gi, gj));
+                        fx[g] += work.force[0][k];
+                        fy[g] += work.force[1][k];
+                        forced.push(g);
+                    }
                 }
             }
-        }
+        });
         self.work = work;
         Ok(())
     }

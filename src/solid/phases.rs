@@ -1,0 +1,95 @@
+//! Wall time per phase of the solid step, for profiling: built only with the
+//! `phase-timers` feature (`cargo run --release --features phase-timers --example
+//! fsi_steps cavity-disc`), a call that costs nothing otherwise. Sampling profilers
+//! blur these phases together, since most of them are inlined into one another.
+
+/// The phases of a windowed body's step, in their order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// The filtered mid-step velocity.
+    AdvectionVelocity,
+    /// Heun's first stage.
+    FirstStage,
+    /// Heun's second stage.
+    SecondStage,
+    /// φ from the advected d.
+    Relabel,
+    /// Layers and least-squares fits.
+    Band,
+    /// The band's φ as a distance, and the outer layer's check.
+    BandDistance,
+    /// The window following the body.
+    Follow,
+    /// Stencil flags.
+    Flags,
+    /// The H-weighted face stress.
+    FaceStress,
+    /// Its divergence, the anchor and the driving force's removal.
+    Divergence,
+    /// The force written to the grid.
+    Scatter,
+}
+
+impl Phase {
+    /// Every phase.
+    pub const ALL: [Phase; 11] = [
+        Phase::AdvectionVelocity,
+        Phase::FirstStage,
+        Phase::SecondStage,
+        Phase::Relabel,
+        Phase::Band,
+        Phase::BandDistance,
+        Phase::Follow,
+        Phase::Flags,
+        Phase::FaceStress,
+        Phase::Divergence,
+        Phase::Scatter,
+    ];
+}
+
+#[cfg(feature = "phase-timers")]
+mod timers {
+    use super::Phase;
+    use std::sync::atomic::{AtomicU64, Ordering};
+
+    static NANOS: [AtomicU64; Phase::ALL.len()] = [const { AtomicU64::new(0) }; Phase::ALL.len()];
+
+    pub fn add(phase: Phase, nanos: u64) {
+        NANOS[phase as usize].fetch_add(nanos, Ordering::Relaxed);
+    }
+
+    pub fn total(phase: Phase) -> std::time::Duration {
+        std::time::Duration::from_nanos(NANOS[phase as usize].load(Ordering::Relaxed))
+    }
+}
+
+/// Runs `f`, adding its wall time to `phase` when the timers are built.
+#[inline(always)]
+pub(crate) fn timed<T>(phase: Phase, f: impl FnOnce() -> T) -> T {
+    #[cfg(feature = "phase-timers")]
+    {
+        let start = std::time::Instant::now();
+        let out = f();
+        timers::add(phase, start.elapsed().as_nanos() as u64);
+        out
+    }
+    #[cfg(not(feature = "phase-timers"))]
+    {
+        let _ = phase;
+        f()
+    }
+}
+
+/// The wall time spent in `phase` so far by every body of the process, or `None` when
+/// the timers are not built.
+pub fn total(phase: Phase) -> Option<std::time::Duration> {
+    #[cfg(feature = "phase-timers")]
+    {
+        Some(timers::total(phase))
+    }
+    #[cfg(not(feature = "phase-timers"))]
+    {
+        let _ = phase;
+        None
+    }
+}
