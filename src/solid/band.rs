@@ -70,15 +70,18 @@ const FIT_CACHE_SLOTS: usize = 1 << 12;
 const EMPTY: u32 = u32::MAX;
 
 impl Default for FitCache {
+    /// Empty: the slots are allocated on first use, since a step's scratch is often
+    /// swapped for a default one.
     fn default() -> Self {
-        FitCache {
-            slots: vec![(EMPTY, None); FIT_CACHE_SLOTS],
-        }
+        FitCache { slots: Vec::new() }
     }
 }
 
 impl FitCache {
     fn row(&mut self, pattern: u32) -> Option<[f64; 3]> {
+        if self.slots.is_empty() {
+            self.slots = vec![(EMPTY, None); FIT_CACHE_SLOTS];
+        }
         // Fibonacci hashing: the patterns differ in a few neighbouring bits.
         let slot = (pattern.wrapping_mul(0x9E37_79B9) >> 20) as usize;
         let (key, row) = &mut self.slots[slot];
