@@ -2,7 +2,8 @@
 //! ghosts) at the three sizes of `lbrmt bench`, and the full step (boundaries, tiles and
 //! threads included) as `Simulation::run` takes it.
 //!
-//! `cargo bench -- fused` runs the kernels, `cargo bench -- step` the full steps.
+//! `cargo bench -- fused` runs the kernels, `cargo bench -- step` the full steps,
+//! `cargo bench -- stress` the neo-Hookean face stress at each lane width.
 //! Throughput is reported in node updates per second (elements/s = LUPS).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -172,5 +173,55 @@ fn coupled_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, fused_kernels, full_step, coupled_step);
+/// The face stress of 4 096 faces (a window's row or two per call in a step) with
+/// moderate random deformations, per lane width: elements/s = faces per second.
+fn stress_lanes(c: &mut Criterion) {
+    use lbrmt_kernels::fused::Width;
+    use lbrmt_kernels::stress::{Material, stress_faces};
+    let n = 4096;
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+    let grad: [Vec<f64>; 4] = std::array::from_fn(|_| {
+        (0..n)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                0.2 * ((state % 2001) as f64 / 1000.0 - 1.0)
+            })
+            .collect()
+    });
+    let mut out: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; n]);
+    let material = Material {
+        shear_modulus: 1e-3,
+        bulk_modulus: 3e-3,
+    };
+    let mut group = c.benchmark_group("stress");
+    group.throughput(Throughput::Elements(n as u64));
+    for (name, width) in [
+        ("scalar", Width::Scalar),
+        ("f64x4", Width::X4),
+        ("f64x8", Width::X8),
+    ] {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let [o0, o1, o2] = &mut out;
+                stress_faces(
+                    width,
+                    [&grad[0], &grad[1], &grad[2], &grad[3]],
+                    [o0, o1, o2],
+                    material,
+                );
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    fused_kernels,
+    full_step,
+    coupled_step,
+    stress_lanes
+);
 criterion_main!(benches);

@@ -10,7 +10,8 @@
 //!
 //! The scalar [`cauchy_stress`] is the reference; [`stress_faces`] evaluates many faces
 //! at once in `wide` lanes and is held to it by the tests within [`LANE_ULPS`].
-//! J^(−5/3) is formed as 1 / (J ∛J²) from a cube root, not from `powf`.
+//! J^(−5/3) is formed as det ∇ξ · ∛(det ∇ξ)² from a cube root, not from `powf`, so that
+//! a face costs one division (J = 1 / det ∇ξ).
 
 use crate::fused::Width;
 use crate::lanes::Lanes;
@@ -64,14 +65,16 @@ pub fn cauchy_stress(grad_d: DisplacementGradient, m: Material) -> Stress {
     // ∇ξ = [[a, b], [c, d]] = I − ∇d.
     let (a, b, c, d) = (1.0 - dxx, -dxy, -dyx, 1.0 - dyy);
     // J = det F = 1 / det ∇ξ, and F = adj(∇ξ) J.
-    let j = 1.0 / (a * d - b * c);
+    let det = a * d - b * c;
+    let j = 1.0 / det;
     let (f00, f01, f10, f11) = (d * j, -b * j, -c * j, a * j);
     let bxx = f00 * f00 + f01 * f01;
     let bxy = f00 * f10 + f01 * f11;
     let byy = f10 * f10 + f11 * f11;
-    let third_trace = (bxx + byy + 1.0) / 3.0;
-    let cbrt_j = j.cbrt();
-    let g = m.shear_modulus / (j * cbrt_j * cbrt_j);
+    let third_trace = (bxx + byy + 1.0) * (1.0 / 3.0);
+    // J^(−5/3) = det ∇ξ · ∛(det ∇ξ)²: one division per face, J's.
+    let cbrt_det = det.cbrt();
+    let g = m.shear_modulus * (det * cbrt_det * cbrt_det);
     let pressure = m.bulk_modulus * (j - 1.0);
     [
         g * (bxx - third_trace) + pressure,
@@ -112,14 +115,15 @@ fn stress_pack<V: CubeRoot>(g: [V; 4], m: Material) -> [V; 3] {
     let [dxx, dxy, dyx, dyy] = g;
     let (a, b, c, d) = (one - dxx, -dxy, -dyx, one - dyy);
     // The reference's operations in its order, without FMA: only the cube root differs.
-    let j = one / (a * d - b * c);
+    let det = a * d - b * c;
+    let j = one / det;
     let (f00, f01, f10, f11) = (d * j, -b * j, -c * j, a * j);
     let bxx = f00 * f00 + f01 * f01;
     let bxy = f00 * f10 + f01 * f11;
     let byy = f10 * f10 + f11 * f11;
-    let third_trace = (bxx + byy + one) / V::splat(3.0);
-    let cbrt_j = j.cube_root();
-    let shear = V::splat(m.shear_modulus) / (j * cbrt_j * cbrt_j);
+    let third_trace = (bxx + byy + one) * V::splat(1.0 / 3.0);
+    let cbrt_det = det.cube_root();
+    let shear = V::splat(m.shear_modulus) * (det * cbrt_det * cbrt_det);
     let pressure = V::splat(m.bulk_modulus) * (j - one);
     [
         shear * (bxx - third_trace) + pressure,
