@@ -338,6 +338,24 @@ pub(crate) struct FaceInputs<'a, S: Fn(isize, isize) -> bool + Sync> {
     pub skip: S,
     /// Which of the window's edges (left, right, bottom, top) lie on a domain wall.
     pub walls: [bool; 4],
+    /// Per row, the columns from its first node with d to its last ([`row_spans`]):
+    /// a face with a node outside them has no stress.
+    pub spans: &'a [std::ops::Range<usize>],
+}
+
+/// Per row of a `w`-wide window, the columns from its first node with d to its last
+/// (empty where it has none), into `spans`.
+pub(crate) fn row_spans(layer: &[u8], w: usize, spans: &mut Vec<std::ops::Range<usize>>) {
+    spans.clear();
+    spans.extend(layer.chunks_exact(w).map(|row| {
+        match (
+            row.iter().position(|&l| l != NO_LAYER),
+            row.iter().rposition(|&l| l != NO_LAYER),
+        ) {
+            (Some(first), Some(last)) => first..last + 1,
+            _ => 0..0,
+        }
+    }));
 }
 
 /// Hσ at the x-faces (a − ½, b) and y-faces (a, b − ½), stored at (a, b), at every face
@@ -380,11 +398,19 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                 let (across, along) = if x_face { (1, w) } else { (w, 1) };
                 // The columns of the first and last direct face: a run.
                 let (mut first, mut last) = (usize::MAX, 0);
-                let a_first = usize::from(x_face);
                 if !x_face && b == 0 {
                     continue;
                 }
-                for a in a_first..w {
+                // Both of a face's nodes must have d: at the x-faces, a − 1 and a in the
+                // row's span; at the y-faces, a in this row's span and the one below.
+                let span = &inputs.spans[b];
+                let columns = if x_face {
+                    span.start + 1..span.end
+                } else {
+                    let below = &inputs.spans[b - 1];
+                    span.start.max(below.start)..span.end.min(below.end)
+                };
+                for a in columns {
                     let (ai, bi) = (a as isize, b as isize);
                     weights[a] = 0.0;
                     direct[a] = false;
@@ -534,40 +560,45 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
     }
 }
 
-/// ∇·(Hσ) at every node (thesis Eq. 2.17) plus `extra(k)`, into `out`.
+/// ∇·(Hσ) plus `extra(k)` (thesis Eq. 2.17) into `out` at the nodes of each row's span
+/// ([`row_spans`]); beyond them every face is 0 and so is `extra`, and `out` is left
+/// as it was.
 pub(crate) fn divergence(
     team: &Team,
     (w, h): (usize, usize),
+    spans: &[std::ops::Range<usize>],
     sx: [&[f64]; 3],
     sy: [&[f64]; 3],
     extra: impl Fn(usize) -> [f64; 2] + Sync,
     out: [&mut [f64]; 2],
 ) {
-    // Whole rows per operation, so that the differences vectorise; each node still sums
+    // Whole spans per operation, so that the differences vectorise; each node still sums
     // ((right − left) + up) − down + extra in that order. Faces beyond the window are 0.
     for_rows(team, w, h, out, |rows, [fx, fy]| {
         for b in rows.clone() {
+            let span = spans[b].clone();
             let (row, local) = (b * w..(b + 1) * w, (b - rows.start) * w);
             let out = [&mut fx[local..local + w], &mut fy[local..local + w]];
             for (c, o) in out.into_iter().enumerate() {
                 let (across, below) = (&sx[c][row.clone()], &sy[c + 1][row.clone()]);
-                for a in 0..w {
+                for a in span.clone() {
                     let right = if a + 1 < w { across[a + 1] } else { 0.0 };
                     o[a] = right - across[a];
                 }
+                let o = &mut o[span.clone()];
                 if b + 1 < h {
                     let above = &sy[c + 1][row.start + w..row.end + w];
-                    for (o, &v) in o.iter_mut().zip(above) {
+                    for (o, &v) in o.iter_mut().zip(&above[span.clone()]) {
                         *o += v;
                     }
                 } else {
                     o.iter_mut().for_each(|o| *o += 0.0);
                 }
-                for (o, &v) in o.iter_mut().zip(below) {
+                for (o, &v) in o.iter_mut().zip(&below[span.clone()]) {
                     *o -= v;
                 }
             }
-            for a in 0..w {
+            for a in span {
                 let e = extra(row.start + a);
                 fx[local + a] += e[0];
                 fy[local + a] += e[1];
@@ -770,12 +801,15 @@ mod tests {
             shear_modulus: 1e-3,
             bulk_modulus: 2e-3,
         };
+        let mut spans = Vec::new();
+        row_spans(&layer, w, &mut spans);
         let inputs = FaceInputs {
             phi: &phi,
             blur: 1.5,
             material,
             skip: |_, _| false,
             walls: [false; 4],
+            spans: &spans,
         };
         let mut sx: [Vec<f64>; 3] = std::array::from_fn(|_| vec![f64::NAN; w * h]);
         let mut sy: [Vec<f64>; 3] = std::array::from_fn(|_| vec![f64::NAN; w * h]);

@@ -12,7 +12,7 @@
 use super::band::{self, NO_LAYER};
 use super::coupling::FILTER;
 use super::passes::{
-    FaceInputs, View, divergence, face_stress, first_stage, second_stage, stencil_flags,
+    FaceInputs, View, divergence, face_stress, first_stage, row_spans, second_stage, stencil_flags,
 };
 use super::phases::{Phase, timed};
 use super::rows::for_rows;
@@ -130,6 +130,8 @@ struct Work {
     /// `flags` belong to the current layers: the face pass and the next step's rates
     /// share one computation.
     flags_current: bool,
+    /// Per row, the columns from its first node with d to its last.
+    spans: Vec<std::ops::Range<usize>>,
     /// The band's nodes, layer by layer, and its fits' scratch.
     band: band::Scratch,
 }
@@ -761,8 +763,9 @@ impl WindowedBody {
             });
             work.flags_current = true;
         }
+        row_spans(&self.layer, w, &mut work.spans);
         timed(Phase::FaceStress, || {
-            self.face_stress(team, &mut work.sx, &mut work.sy, &work.flags)
+            self.face_stress(team, &mut work.sx, &mut work.sy, &work.flags, &work.spans)
         })?;
         let this = &*self;
         let anchor = self.anchor.map(|a| (a, a.angle(time).sin_cos()));
@@ -808,6 +811,7 @@ impl WindowedBody {
             divergence(
                 team,
                 (w, h),
+                &work.spans,
                 [&work.sx[0], &work.sx[1], &work.sx[2]],
                 [&work.sy[0], &work.sy[1], &work.sy[2]],
                 extra,
@@ -829,7 +833,9 @@ impl WindowedBody {
                 let Some((_, gj)) = domain.node(0, self.origin[1] + b as isize) else {
                     continue;
                 };
-                for a in owned(0) {
+                let (columns, span) = (owned(0), &work.spans[b]);
+                // Beyond its span a row's force is 0: the driving force stays as it is.
+                for a in columns.start.max(span.start)..columns.end.min(span.end) {
                     if let Some(gi) = work.columns[a] {
                         let (k, g) = (b * w + a, domain.shape.idx(gi, gj));
                         fx[g] += work.force[0][k];
@@ -848,7 +854,9 @@ impl WindowedBody {
         let (mut sx, mut sy) = (Default::default(), Default::default());
         let mut flags = Vec::new();
         stencil_flags(&self.layer, (self.size[0], self.size[1]), &mut flags);
-        self.face_stress(&Team::new(1), &mut sx, &mut sy, &flags)?;
+        let mut spans = Vec::new();
+        row_spans(&self.layer, self.size[0], &mut spans);
+        self.face_stress(&Team::new(1), &mut sx, &mut sy, &flags, &spans)?;
         Ok(sx
             .iter()
             .chain(&sy)
@@ -864,6 +872,7 @@ impl WindowedBody {
         sx: &mut [Vec<f64>; 3],
         sy: &mut [Vec<f64>; 3],
         flags: &[u8],
+        spans: &[std::ops::Range<usize>],
     ) -> Result<()> {
         let [w, h] = self.size;
         for v in sx.iter_mut().chain(sy.iter_mut()) {
@@ -884,6 +893,7 @@ impl WindowedBody {
             // The force of the body's own nodes needs faces up to one past the period;
             // images farther out would only repeat them.
             walls: self.at_wall,
+            spans,
             skip: |a: isize, b: isize| {
                 let beyond = |v: isize, axis: usize| {
                     self.span[axis] && (v < images || v > self.size[axis] as isize - images)
