@@ -145,10 +145,24 @@ fn stress_run<V: CubeRoot>(grad: [&[f64]; 4], out: [&mut [f64]; 3], m: Material)
         s[2].store(syy, k);
         k += V::WIDTH;
     }
-    while k < n {
-        let s = stress_pack::<f64>(grad.map(|g| g[k]), m);
-        (sxx[k], sxy[k], syy[k]) = (s[0], s[1], s[2]);
-        k += 1;
+    if k < n {
+        // The tail in one more pack, padded with ∇d = 0 (an undeformed face): the same
+        // arithmetic as the other lanes, and no scalar cube roots (a run's tail is up
+        // to 7 of its faces, and libm's cbrt costs several times a lane's).
+        const MAX: usize = 8;
+        let tail = n - k;
+        let mut g = [[0.0; MAX]; 4];
+        for (padded, g_in) in g.iter_mut().zip(grad) {
+            padded[..tail].copy_from_slice(&g_in[k..n]);
+        }
+        let s = stress_pack::<V>(g.map(|g| V::load(&g, 0)), m);
+        let mut s_out = [[0.0; MAX]; 3];
+        for (o, v) in s_out.iter_mut().zip(s) {
+            v.store(o, 0);
+        }
+        sxx[k..n].copy_from_slice(&s_out[0][..tail]);
+        sxy[k..n].copy_from_slice(&s_out[1][..tail]);
+        syy[k..n].copy_from_slice(&s_out[2][..tail]);
     }
 }
 
