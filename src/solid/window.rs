@@ -113,7 +113,6 @@ pub(crate) struct WindowedBody {
 #[derive(Clone, Debug, Default)]
 struct Work {
     ring: [Vec<f64>; 2],
-    tmp: Vec<f64>,
     ubar: [Vec<f64>; 2],
     r1: [Vec<f64>; 2],
     star: [Vec<f64>; 2],
@@ -586,46 +585,48 @@ impl WindowedBody {
         let [w, h] = self.size;
         let r = RING as usize;
         let work = &mut self.work;
-        work.tmp.resize(w * rs[1], 0.0);
-        for c in 0..2 {
-            let out = &mut work.ubar[c];
-            out.resize(w * h, 0.0);
-            if !self.filter {
+        let [out_x, out_y] = &mut work.ubar;
+        out_x.resize(w * h, 0.0);
+        out_y.resize(w * h, 0.0);
+        if !self.filter {
+            for (c, out) in [out_x, out_y].into_iter().enumerate() {
                 for b in 0..h {
                     out[b * w..(b + 1) * w]
                         .copy_from_slice(&ub[c][(b + r) * rs[0] + r..(b + r) * rs[0] + r + w]);
                 }
-                continue;
             }
-            // x pass on every ring row, for the window's columns; then the y pass.
-            let tmp = &mut work.tmp;
-            let ring = &ub[c];
-            for_rows(team, w, rs[1], [&mut tmp[..]], |rows, [part]| {
-                for b in rows.clone() {
-                    let row = &ring[b * rs[0]..(b + 1) * rs[0]];
-                    let into = &mut part[(b - rows.start) * w..(b - rows.start + 1) * w];
-                    for (a, t) in into.iter_mut().enumerate() {
-                        let q = &row[a..a + 5];
-                        *t = FILTER[0] * q[0]
-                            + FILTER[1] * q[1]
-                            + FILTER[2] * q[2]
-                            + FILTER[3] * q[3]
-                            + FILTER[4] * q[4];
+        } else {
+            // Per member, the x pass on its rows' ring rows (its rows and the 2 × RING
+            // beyond, which the neighbouring member also passes), then the y pass: one
+            // pass of the team, and each member's rows stay in its own cache.
+            let ub = &ub;
+            for_rows(team, w, h, [out_x, out_y], |rows, parts| {
+                let ring_rows = rows.start..rows.end + 2 * r;
+                let mut tmp = vec![0.0; ring_rows.len() * w];
+                for (c, part) in parts.into_iter().enumerate() {
+                    for (t_row, b) in tmp.chunks_exact_mut(w).zip(ring_rows.clone()) {
+                        let row = &ub[c][b * rs[0]..(b + 1) * rs[0]];
+                        for (a, t) in t_row.iter_mut().enumerate() {
+                            let q = &row[a..a + 5];
+                            *t = FILTER[0] * q[0]
+                                + FILTER[1] * q[1]
+                                + FILTER[2] * q[2]
+                                + FILTER[3] * q[3]
+                                + FILTER[4] * q[4];
+                        }
                     }
-                }
-            });
-            let tmp = &work.tmp;
-            for_rows(team, w, h, [&mut out[..]], |rows, [part]| {
-                for b in rows.clone() {
-                    let rows_in: [&[f64]; 5] =
-                        std::array::from_fn(|o| &tmp[(b + o) * w..(b + o + 1) * w]);
-                    let into = &mut part[(b - rows.start) * w..(b - rows.start + 1) * w];
-                    for (a, o) in into.iter_mut().enumerate() {
-                        *o = FILTER[0] * rows_in[0][a]
-                            + FILTER[1] * rows_in[1][a]
-                            + FILTER[2] * rows_in[2][a]
-                            + FILTER[3] * rows_in[3][a]
-                            + FILTER[4] * rows_in[4][a];
+                    for b in rows.clone() {
+                        let local = b - rows.start;
+                        let rows_in: [&[f64]; 5] =
+                            std::array::from_fn(|o| &tmp[(local + o) * w..(local + o + 1) * w]);
+                        let into = &mut part[local * w..(local + 1) * w];
+                        for (a, o) in into.iter_mut().enumerate() {
+                            *o = FILTER[0] * rows_in[0][a]
+                                + FILTER[1] * rows_in[1][a]
+                                + FILTER[2] * rows_in[2][a]
+                                + FILTER[3] * rows_in[3][a]
+                                + FILTER[4] * rows_in[4][a];
+                        }
                     }
                 }
             });
