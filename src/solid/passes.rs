@@ -180,26 +180,29 @@ impl View<'_> {
 
     /// [`View::masked_rate`] with the node's [`View::usable`] known.
     fn masked_rate_with(&self, a: usize, b: usize, u: f64, v: f64, usable: u16) -> [f64; 2] {
-        let masks = [usable as u8, (usable >> 8) as u8];
-        let has = masks.map(|m| std::array::from_fn(|o| m & (1 << o) != 0));
         let k = b * self.w + a;
-        let steps = [1, self.w];
-        std::array::from_fn(|c| {
+        let velocity = [u, v];
+        let mut rate = [0.0; 2];
+        for (c, r) in rate.iter_mut().enumerate() {
             let d = self.d[c];
-            // A masked-out offset is never read, so it may lie outside the window.
-            let q = |axis: usize| -> [f64; 5] {
-                std::array::from_fn(|o| {
-                    if has[axis][o] {
-                        d[k + o * steps[axis] - 2 * steps[axis]]
-                    } else {
-                        0.0
+            let mut grad = [0.0; 2];
+            for (axis, g) in grad.iter_mut().enumerate() {
+                let mask = (usable >> (8 * axis)) as u8;
+                let step = if axis == 0 { 1 } else { self.w };
+                // A masked-out offset is never read, so it may lie outside the window.
+                let mut q = [0.0; 5];
+                let mut has = [false; 5];
+                for o in 0..5 {
+                    has[o] = mask & (1 << o) != 0;
+                    if has[o] {
+                        q[o] = d[k + o * step - 2 * step];
                     }
-                })
-            };
-            let grad = (eno2_masked(q(0), has[0], u), eno2_masked(q(1), has[1], v));
-            let own = if c == 0 { u } else { v };
-            own - (u * grad.0 + v * grad.1)
-        })
+                }
+                *g = eno2_masked(q, has, velocity[axis]);
+            }
+            *r = velocity[c] - (u * grad[0] + v * grad[1]);
+        }
+        rate
     }
 }
 
