@@ -212,25 +212,35 @@ impl View<'_> {
 fn rate_row(
     view: &View,
     ubar: [&[f64]; 2],
-    b: usize,
+    (b, span): (usize, std::ops::Range<usize>),
     [rx, ry]: [&mut [f64]; 2],
     mut usable: Usable,
 ) {
     let (w, h) = (view.w, view.h);
-    if b >= 2 && b + 2 < h && w > 4 {
-        let dx: [&[f64]; 5] = std::array::from_fn(|r| &view.d[0][(b + r - 2) * w..(b + r - 1) * w]);
-        let dy: [&[f64]; 5] = std::array::from_fn(|r| &view.d[1][(b + r - 2) * w..(b + r - 1) * w]);
+    // Beyond the row's span no node has d.
+    for r in [&mut *rx, &mut *ry] {
+        r[..span.start].fill(0.0);
+        r[span.end..].fill(0.0);
+    }
+    let lanes = span.start.max(2)..span.end.min(w.saturating_sub(2));
+    if b >= 2 && b + 2 < h && w > 4 && !lanes.is_empty() {
+        // Rows of d from two nodes before the lanes' first.
+        let from = lanes.start - 2;
+        let dx: [&[f64]; 5] =
+            std::array::from_fn(|r| &view.d[0][(b + r - 2) * w + from..(b + r - 1) * w]);
+        let dy: [&[f64]; 5] =
+            std::array::from_fn(|r| &view.d[1][(b + r - 2) * w + from..(b + r - 1) * w]);
         rate_row_lanes(
             Width::X8,
             dx,
             dy,
-            &ubar[0][b * w + 2..(b + 1) * w - 2],
-            &ubar[1][b * w + 2..(b + 1) * w - 2],
-            &mut rx[2..w - 2],
-            &mut ry[2..w - 2],
+            &ubar[0][b * w + lanes.start..b * w + lanes.end],
+            &ubar[1][b * w + lanes.start..b * w + lanes.end],
+            &mut rx[lanes.clone()],
+            &mut ry[lanes.clone()],
         );
     }
-    for a in 0..w {
+    for a in span {
         let k = b * w + a;
         if view.layer[k] == NO_LAYER {
             (rx[a], ry[a]) = (0.0, 0.0);
@@ -256,10 +266,11 @@ enum Usable<'a> {
 
 /// Heun's first stage (SPEC §4 step 2): r₁ = ū − (ū·∇) d at every node that has d (0
 /// elsewhere) and d* = d + r₁, by rows on the team; `usable` keeps the masked nodes'
-/// stencils for the second stage.
+/// stencils for the second stage. `spans` are the rows' [`row_spans`].
 pub(crate) fn first_stage(
     team: &Team,
     view: View,
+    spans: &[std::ops::Range<usize>],
     ubar: [&[f64]; 2],
     [r1x, r1y]: [&mut [f64]; 2],
     [sx, sy]: [&mut [f64]; 2],
@@ -279,7 +290,7 @@ pub(crate) fn first_stage(
                 rate_row(
                     &view,
                     ubar,
-                    b,
+                    (b, spans[b].clone()),
                     [rx, ry],
                     Usable::Find(&mut usable[row.clone()]),
                 );
@@ -301,6 +312,7 @@ pub(crate) fn first_stage(
 pub(crate) fn second_stage(
     team: &Team,
     view: View,
+    spans: &[std::ops::Range<usize>],
     ubar: [&[f64]; 2],
     r1: [&[f64]; 2],
     d: [&mut [f64]; 2],
@@ -315,7 +327,7 @@ pub(crate) fn second_stage(
             rate_row(
                 &view,
                 ubar,
-                b,
+                (b, spans[b].clone()),
                 [r2x, r2y],
                 Usable::Known(&usable[row.clone()]),
             );
@@ -661,9 +673,12 @@ mod tests {
         let (ux, uy) = (vec![u; n], vec![0.0; n]);
         let team = Team::new(1);
         let stars = [&mut sx[..], &mut sy[..]];
+        let mut spans = Vec::new();
+        row_spans(layer, w, &mut spans);
         first_stage(
             &team,
             view,
+            &spans,
             [&ux, &uy],
             [&mut rx, &mut ry],
             stars,

@@ -406,7 +406,8 @@ impl WindowedBody {
             });
             work.flags_current = true;
         }
-        let (layer, flags) = (&self.layer, &work.flags);
+        row_spans(&self.layer, w, &mut work.spans);
+        let (layer, flags, spans) = (&self.layer, &work.flags, &work.spans);
         fn view<'a>(
             (w, h): (usize, usize),
             d: &'a [Vec<f64>; 2],
@@ -427,17 +428,17 @@ impl WindowedBody {
             let view = view((w, h), &self.d, layer, flags);
             let usable = &mut work.usable;
             timed(Phase::FirstStage, || {
-                first_stage(team, view, ubar, [r1x, r1y], [sx, sy], usable)
+                first_stage(team, view, spans, ubar, [r1x, r1y], [sx, sy], usable)
             });
         }
         let r1 = [work.r1[0].as_slice(), work.r1[1].as_slice()];
         let [dx, dy] = &mut self.d;
         let view = view((w, h), &work.star, layer, flags);
         timed(Phase::SecondStage, || {
-            second_stage(team, view, ubar, r1, [dx, dy], &work.usable)
+            second_stage(team, view, spans, ubar, r1, [dx, dy], &work.usable)
         });
         // Nodes beyond the band have rate 0, so their d (0) is unchanged.
-        timed(Phase::Relabel, || self.relabel(team, |l| l != NO_LAYER));
+        timed(Phase::Relabel, || self.relabel(team));
         self.keep_far_band_fluid();
         self.refresh_images();
         self.extrapolate()?;
@@ -469,16 +470,17 @@ impl WindowedBody {
         }
     }
 
-    /// φ = φ₀(x − d) at the nodes whose layer passes `which`, by rows on the team.
-    fn relabel(&mut self, team: &Team, which: impl Fn(u8) -> bool + Sync) {
+    /// φ = φ₀(x − d) at every node that has d, by rows on the team.
+    fn relabel(&mut self, team: &Team) {
         let mut phi = std::mem::take(&mut self.phi);
         let w = self.size[0];
+        row_spans(&self.layer, w, &mut self.work.spans);
         let this = &*self;
         for_rows(team, w, self.size[1], [&mut phi], |rows, [part]| {
             for b in rows.clone() {
-                for a in 0..w {
+                for a in this.work.spans[b].clone() {
                     let k = b * w + a;
-                    if which(this.layer[k]) {
+                    if this.layer[k] != NO_LAYER {
                         part[k - rows.start * w] = this.level_at(a, b, k);
                     }
                 }
