@@ -163,22 +163,22 @@ impl View<'_> {
     }
 
     /// Both axes' [`View::axis_usable`] at node (a, b), x in the low byte: what
-    /// [`View::masked_rate`] needs besides d, the same for both Heun stages of a step.
+    /// [`View::masked_rate_with`] needs besides d, the same for both Heun stages of a step.
     fn usable(&self, a: usize, b: usize, u: f64, v: f64) -> u16 {
         let (ai, bi) = (a as isize, b as isize);
         u16::from(self.axis_usable((ai, bi), 0, u))
             | (u16::from(self.axis_usable((ai, bi), 1, v)) << 8)
     }
 
-    /// The rate at a node whose stencil lacks some d or reaches out of the body: ENO2
-    /// where it can (see [`View::axis_usable`]), first order where it cannot (SPEC §4
-    /// step 2).
+    /// [`View::masked_rate_with`], the node's stencils found here.
     #[cfg(test)]
     fn masked_rate(&self, a: usize, b: usize, u: f64, v: f64) -> [f64; 2] {
         self.masked_rate_with(a, b, u, v, self.usable(a, b, u, v))
     }
 
-    /// [`View::masked_rate`] with the node's [`View::usable`] known.
+    /// The rate at a node whose stencil lacks some d or reaches out of the body: ENO2
+    /// where it can, first order where it cannot (SPEC §4 step 2), over the stencils
+    /// `usable` allows ([`View::usable`]).
     fn masked_rate_with(&self, a: usize, b: usize, u: f64, v: f64, usable: u16) -> [f64; 2] {
         let k = b * self.w + a;
         let velocity = [u, v];
