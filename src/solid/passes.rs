@@ -308,18 +308,22 @@ pub(crate) fn first_stage(
     );
 }
 
-/// Heun's second stage: r₂ from d* (`view`), then d += ½ (r₁ + r₂), by rows on the team.
+/// Heun's second stage: r₂ from d* (`view`), then d += ½ (r₁ + r₂) and, at every node
+/// with d, φ = `relabel(a, b, d, layer)`, by rows on the team (φ needs only its node's
+/// d, so each member relabels its rows as it leaves them).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn second_stage(
     team: &Team,
     view: View,
     spans: &[std::ops::Range<usize>],
     ubar: [&[f64]; 2],
     r1: [&[f64]; 2],
-    d: [&mut [f64]; 2],
+    [d_x, d_y, phi]: [&mut [f64]; 3],
     usable: &[u16],
+    relabel: impl Fn(usize, usize, [f64; 2], u8) -> f64 + Sync,
 ) {
     let w = view.w;
-    for_rows(team, w, view.h, d, |rows, [dx, dy]| {
+    for_rows(team, w, view.h, [d_x, d_y, phi], |rows, [dx, dy, phi]| {
         let mut r2 = [vec![0.0; w], vec![0.0; w]];
         for b in rows.clone() {
             let row = b * w..(b + 1) * w;
@@ -338,6 +342,12 @@ pub(crate) fn second_stage(
             {
                 for ((d, &r1), &r2) in d.iter_mut().zip(&r1[c][row.clone()]).zip(&r2[c]) {
                     *d += 0.5 * (r1 + r2);
+                }
+            }
+            for a in spans[b].clone() {
+                let (k, l) = (local.start + a, view.layer[row.start + a]);
+                if l != NO_LAYER {
+                    phi[k] = relabel(a, b, [dx[k], dy[k]], l);
                 }
             }
         }

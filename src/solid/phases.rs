@@ -10,10 +10,8 @@ pub enum Phase {
     AdvectionVelocity,
     /// Heun's first stage.
     FirstStage,
-    /// Heun's second stage.
+    /// Heun's second stage, and φ from the advected d.
     SecondStage,
-    /// φ from the advected d.
-    Relabel,
     /// Layers and least-squares fits.
     Band,
     /// The band's φ as a distance, and the outer layer's check.
@@ -32,11 +30,10 @@ pub enum Phase {
 
 impl Phase {
     /// Every phase.
-    pub const ALL: [Phase; 11] = [
+    pub const ALL: [Phase; 10] = [
         Phase::AdvectionVelocity,
         Phase::FirstStage,
         Phase::SecondStage,
-        Phase::Relabel,
         Phase::Band,
         Phase::BandDistance,
         Phase::Follow,

@@ -80,12 +80,48 @@ impl Domain {
     }
 }
 
+/// φ₀(ξ) at a window's nodes, ξ = x − d; along a spanned axis the shape has no ends, so
+/// ξ is pinned at the shape's centre there.
+#[derive(Clone, Copy)]
+pub(crate) struct LevelSet<'a> {
+    origin: [isize; 2],
+    pinned: [Option<f64>; 2],
+    distance: &'a PreparedShape,
+}
+
+impl LevelSet<'_> {
+    /// φ₀(x − d) at window node (a, b) with displacement `d`.
+    #[inline]
+    pub fn at(&self, a: usize, b: usize, d: [f64; 2]) -> f64 {
+        let x = [
+            (self.origin[0] + a as isize) as f64 + 0.5,
+            (self.origin[1] + b as isize) as f64 + 0.5,
+        ];
+        let xi: [f64; 2] =
+            std::array::from_fn(|axis| self.pinned[axis].unwrap_or(x[axis] - d[axis]));
+        self.distance.signed_distance(xi)
+    }
+}
+
+/// φ of a node of layer `l` (not `NO_LAYER`) whose φ₀(x − d) is `phi`, as the advection
+/// leaves it. The interface moves far less than a node per step, so only nodes next to
+/// the body (layer 1) can become solid in one step. A node two or more layers out whose
+/// extrapolated d maps back into the reference shape is a fold of the band's linear
+/// extension, not material: left solid, it seeds a fragment with too few donors to fit
+/// its neighbours (measured: `two-rotors` stopped at step 5 183 that way).
+fn keep_far_band_fluid(l: u8, phi: f64) -> f64 {
+    if l >= 2 && phi < 0.0 {
+        f64::MIN_POSITIVE
+    } else {
+        phi
+    }
+}
+
 /// A body's window and fields.
 #[derive(Clone, Debug)]
 pub(crate) struct WindowedBody {
     index: usize,
-    shape: BodyShape,
-    /// `shape`, ready for its distance at every node each step.
+    /// The reference shape, ready for its distance at every node each step.
     distance: PreparedShape,
     material: Material,
     layers: u8,
@@ -95,6 +131,8 @@ pub(crate) struct WindowedBody {
     /// The periodic axes the body spans (a slab across a channel): the window covers
     /// the period and its images, never moves along them, and φ₀ ignores them.
     span: [bool; 2],
+    /// Along each spanned axis, the shape's centre, where ξ is pinned ([`LevelSet`]).
+    pinned: [Option<f64>; 2],
     /// Which of the window's edges (left, right, bottom, top) lie on a domain wall.
     at_wall: [bool; 4],
     /// Unwrapped index of the window's first node, and the window's size.
@@ -189,7 +227,6 @@ impl WindowedBody {
         let nodes = size[0] * size[1];
         let mut w = WindowedBody {
             index,
-            shape: body.shape.clone(),
             distance: PreparedShape::new(&body.shape).expect("a body with a shape"),
             material: body.material,
             layers,
@@ -197,6 +234,7 @@ impl WindowedBody {
             filter: body.filter_velocity,
             anchor: body.anchor,
             span,
+            pinned: std::array::from_fn(|axis| span[axis].then(|| 0.5 * (lo[axis] + hi[axis]))),
             at_wall: [false; 4],
             origin,
             size,
@@ -227,20 +265,17 @@ impl WindowedBody {
     /// [`Self::level`] at node `k` = (a, b), its coordinates known.
     #[inline]
     fn level_at(&self, a: usize, b: usize, k: usize) -> f64 {
-        let x = [
-            (self.origin[0] + a as isize) as f64 + 0.5,
-            (self.origin[1] + b as isize) as f64 + 0.5,
-        ];
-        let mut xi = [x[0] - self.d[0][k], x[1] - self.d[1][k]];
-        if self.span.contains(&true) {
-            let (lo, hi) = self.shape.bounding_box().expect("a body with a shape");
-            for axis in 0..2 {
-                if self.span[axis] {
-                    xi[axis] = 0.5 * (lo[axis] + hi[axis]);
-                }
-            }
+        self.level_set().at(a, b, [self.d[0][k], self.d[1][k]])
+    }
+
+    /// φ₀(x − d) as a function of a node and its d, apart from the window's arrays (so
+    /// that a pass writing d can relabel as it goes).
+    fn level_set(&self) -> LevelSet<'_> {
+        LevelSet {
+            origin: self.origin,
+            pinned: self.pinned,
+            distance: &self.distance,
         }
-        self.distance.signed_distance(xi)
     }
 
     /// Whether node `k` is the body's own, not the image of one across a spanned axis.
@@ -432,61 +467,47 @@ impl WindowedBody {
             });
         }
         let r1 = [work.r1[0].as_slice(), work.r1[1].as_slice()];
+        let level = LevelSet {
+            origin: self.origin,
+            pinned: self.pinned,
+            distance: &self.distance,
+        };
         let [dx, dy] = &mut self.d;
+        let phi = &mut self.phi;
         let view = view((w, h), &work.star, layer, flags);
         timed(Phase::SecondStage, || {
-            second_stage(team, view, spans, ubar, r1, [dx, dy], &work.usable)
+            // Nodes beyond the band have rate 0, so their d (0) is unchanged.
+            second_stage(
+                team,
+                view,
+                spans,
+                ubar,
+                r1,
+                [dx, dy, phi],
+                &work.usable,
+                |a, b, d, l| keep_far_band_fluid(l, level.at(a, b, d)),
+            )
         });
-        // Nodes beyond the band have rate 0, so their d (0) is unchanged.
-        timed(Phase::Relabel, || self.relabel(team));
-        self.keep_far_band_fluid();
         self.refresh_images();
         self.extrapolate()?;
         timed(Phase::Follow, || self.follow(domain));
         Ok(())
     }
 
-    /// The interface moves far less than a node per step, so only nodes next to the body
-    /// (layer 1) can become solid in one step. A node two or more layers out whose
-    /// extrapolated d maps back into the reference shape is a fold of the band's linear
-    /// extension, not material: left solid, it seeds a fragment with too few donors to
-    /// fit its neighbours (measured: `two-rotors` stopped at step 5 183 that way).
-    fn keep_far_band_fluid(&mut self) {
-        for (p, &l) in self.phi.iter_mut().zip(&self.layer) {
-            if l != NO_LAYER && l >= 2 && *p < 0.0 {
-                *p = f64::MIN_POSITIVE;
-            }
-        }
-    }
-
     /// φ = φ₀(x − d) at the band's first two layers, from their lists: a few hundred
     /// nodes, not worth a pass over the window or the team.
     fn relabel_first_layers(&mut self) {
         let w = self.size[0];
+        let level = LevelSet {
+            origin: self.origin,
+            pinned: self.pinned,
+            distance: &self.distance,
+        };
         for front in self.work.band.fronts.iter().take(2) {
             for &k in front {
-                self.phi[k] = self.level_at(k % w, k / w, k);
+                self.phi[k] = level.at(k % w, k / w, [self.d[0][k], self.d[1][k]]);
             }
         }
-    }
-
-    /// φ = φ₀(x − d) at every node that has d, by rows on the team.
-    fn relabel(&mut self, team: &Team) {
-        let mut phi = std::mem::take(&mut self.phi);
-        let w = self.size[0];
-        row_spans(&self.layer, w, &mut self.work.spans);
-        let this = &*self;
-        for_rows(team, w, self.size[1], [&mut phi], |rows, [part]| {
-            for b in rows.clone() {
-                for a in this.work.spans[b].clone() {
-                    let k = b * w + a;
-                    if this.layer[k] != NO_LAYER {
-                        part[k - rows.start * w] = this.level_at(a, b, k);
-                    }
-                }
-            }
-        });
-        self.phi = phi;
     }
 
     /// ū = 1.5 u^(n−1) − 0.5 u^(n−2) on the window and its ring, mirrored at walls,
