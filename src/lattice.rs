@@ -172,12 +172,13 @@ pub struct InPlaceView<'a> {
     pub ux: &'a mut [f64],
     /// Velocity, y.
     pub uy: &'a mut [f64],
-    /// Force density, x.
-    pub fx: &'a [f64],
+    /// Force density, x (mutable, so that a coupled step can set the force of some
+    /// rows after others have been updated).
+    pub fx: &'a mut [f64],
     /// Force density, y.
-    pub fy: &'a [f64],
+    pub fy: &'a mut [f64],
     /// Material labels.
-    pub labels: &'a [u8],
+    pub labels: &'a mut [u8],
 }
 
 /// Mutable access to everything one LB step touches, borrowed at once.
@@ -287,7 +288,7 @@ impl Lattice {
             uy,
             fx,
             fy,
-            labels: &self.labels,
+            labels: &mut self.labels,
         }
     }
 

@@ -13,6 +13,8 @@ use crate::tiles::{Tiling, Workers, default_tile_height};
 use lbrmt_kernels::fused::{Stores, Width};
 use lbrmt_kernels::{Specialisation, Variant};
 
+mod overlap;
+
 /// A body's displacement and level set on the grid, row-major (`j * nx + i`), NaN where
 /// the body has no d (beyond its band).
 #[derive(Clone, Debug, PartialEq)]
@@ -97,6 +99,61 @@ fn fill_interior<T>(data: &mut [T], shape: Shape, value: impl Fn(usize) -> T) {
     for j in 0..shape.ny {
         for (k, at) in shape.row(j as isize).enumerate() {
             data[at] = value(j * shape.nx + k);
+        }
+    }
+}
+
+/// Sets the force back to `driving` where the bodies set it last step (`forced`; all of
+/// the interior if `None`), and returns the emptied list for this step's nodes: O(their
+/// windows), not O(grid).
+fn reset_force(
+    forced: Option<Vec<usize>>,
+    [fx, fy]: [&mut [f64]; 2],
+    domain: &Domain,
+    driving: [f64; 2],
+) -> Vec<usize> {
+    match forced {
+        Some(mut nodes) => {
+            for &g in &nodes {
+                fx[g] = driving[0];
+                fy[g] = driving[1];
+            }
+            nodes.clear();
+            nodes
+        }
+        None => {
+            fill_interior(fx, domain.shape, |_| driving[0]);
+            fill_interior(fy, domain.shape, |_| driving[1]);
+            Vec::new()
+        }
+    }
+}
+
+/// Gives the grid nodes inside each windowed body with a label of its own
+/// (`solid_labels`) that label, after giving those of last step (`labelled`) theirs back.
+fn relabel(
+    solids: &[Solid],
+    solid_labels: &[Option<u8>],
+    labelled: &mut Vec<(usize, u8)>,
+    labels: &mut [u8],
+    domain: &Domain,
+) {
+    if solid_labels.iter().all(Option::is_none) {
+        return;
+    }
+    for &(g, before) in labelled.iter().rev() {
+        labels[g] = before;
+    }
+    labelled.clear();
+    let mut inside = Vec::new();
+    for (solid, label) in solids.iter().zip(solid_labels) {
+        if let (Solid::Windowed(w), Some(label)) = (solid, label) {
+            inside.clear();
+            w.solid_grid_nodes(domain, &mut inside);
+            for &g in &inside {
+                labelled.push((g, labels[g]));
+                labels[g] = *label;
+            }
         }
     }
 }
@@ -349,6 +406,8 @@ impl Simulation {
 
     /// Advances `n` time steps, or stops at the first step a body cannot take (a band
     /// node that cannot be fitted, a body stretched beyond its band) with that error.
+    /// The fields are then those of that step in progress: with several threads the
+    /// fluid rows away from every body may already have taken it.
     pub fn try_run(&mut self, n: u64) -> Result<()> {
         if let Some(e) = &self.failure {
             return Err(Error::Solid {
@@ -389,8 +448,12 @@ impl Simulation {
                     specialisation,
                 } if left >= 2 => {
                     for kind in [InPlaceStep::Stream, InPlaceStep::Local] {
-                        self.solid_step(team)?;
-                        self.in_place_half(team, width, specialisation, kind);
+                        if self.can_overlap() {
+                            self.overlapped_half(team, width, specialisation, kind)?;
+                        } else {
+                            self.solid_step(team)?;
+                            self.in_place_half(team, width, specialisation, kind);
+                        }
                     }
                     left -= 2;
                 }
@@ -425,55 +488,28 @@ impl Simulation {
     /// Gives the nodes inside each body with a τ of its own that body's label (and the
     /// nodes it left their label back), so that they relax with its τ.
     fn relabel_solid_nodes(&mut self) {
-        if self.solid_labels.iter().all(Option::is_none) {
-            return;
-        }
         let domain = self.domain();
-        let labels = self.lattice.labels_mut();
-        for &(g, before) in self.labelled.iter().rev() {
-            labels[g] = before;
+        relabel(
+            &self.solids,
+            &self.solid_labels,
+            &mut self.labelled,
+            self.lattice.labels_mut(),
+            &domain,
+        );
+        if self.solid_labels.iter().any(Option::is_some) {
+            self.coefficients.uniform_omega = None;
         }
-        self.labelled.clear();
-        let mut inside = Vec::new();
-        for (solid, label) in self.solids.iter().zip(&self.solid_labels) {
-            if let (Solid::Windowed(w), Some(label)) = (solid, label) {
-                inside.clear();
-                w.solid_grid_nodes(&domain, &mut inside);
-                for &g in &inside {
-                    self.labelled.push((g, labels[g]));
-                    labels[g] = *label;
-                }
-            }
-        }
-        self.coefficients.uniform_omega = None;
     }
 
     /// The force of the coming LB step: the driving force where there is fluid plus
     /// every body's ∇·(Hσ).
     fn solid_force(&mut self, team: &Team) -> Result<()> {
         let domain = self.domain();
-        let shape = domain.shape;
         let driving = self.driving;
         // The force is for the coming step, n = steps + 1 (SPEC §4: θ at t = n).
         let time = (self.steps + 1) as f64;
         let (rho, [fx, fy]) = self.lattice.density_and_force_mut();
-        // Back to the driving force where the bodies set it last step: O(their windows),
-        // not O(grid).
-        let mut forced = match self.forced.take() {
-            Some(mut nodes) => {
-                for &g in &nodes {
-                    fx[g] = driving[0];
-                    fy[g] = driving[1];
-                }
-                nodes.clear();
-                nodes
-            }
-            None => {
-                fill_interior(fx, shape, |_| driving[0]);
-                fill_interior(fy, shape, |_| driving[1]);
-                Vec::new()
-            }
-        };
+        let mut forced = reset_force(self.forced.take(), [&mut *fx, &mut *fy], &domain, driving);
         for solid in &mut self.solids {
             match solid {
                 Solid::Whole(s) => s.force(fx, fy),

@@ -224,29 +224,88 @@ pub(crate) fn in_place_step(
     periodic_x: bool,
 ) {
     let view = lattice.in_place_view();
-    let perm = view.perm;
-    let mut held_by = [0; Q];
-    for q in 0..Q {
-        held_by[perm[q]] = q;
-    }
-    let (read, write, shift): ([usize; Q], [usize; Q], [(isize, isize); Q]) = match kind {
-        InPlaceStep::Stream => (
-            perm,
-            std::array::from_fn(|q| perm[OPP[q]]),
-            std::array::from_fn(|a| (-CX[held_by[a]] as isize, -CY[held_by[a]] as isize)),
-        ),
-        InPlaceStep::Local => (std::array::from_fn(|q| perm[OPP[q]]), perm, [(0, 0); Q]),
-    };
-    let shape = view.shape;
-    let (fx, fy, labels) = (view.fx, view.fy, view.labels);
-    let tiles = tile_rows(
+    let plan = InPlacePlan::new(view.perm, kind, (width, specialisation), periodic_x);
+    let (fx, fy, labels) = (&*view.fx, &*view.fy, &*view.labels);
+    let tiles = plan.tiles(
         view.arrays,
-        shift.map(|(_, sy)| sy),
         (view.rho, view.ux, view.uy),
-        shape,
+        view.shape,
         tiling,
     );
-    for_each_tile(tiles, shape.ny, team, |tile| {
+    for_each_tile(tiles, view.shape.ny, team, |tile| {
+        plan.update(tile, view.shape, coefficients, [fx, fy], labels);
+    });
+}
+
+/// What an in-place step of one kind does to each row: which array each population is
+/// read from and written to, and how far each array's rows are shifted.
+pub(crate) struct InPlacePlan {
+    kind: InPlaceStep,
+    width: Width,
+    specialisation: Specialisation,
+    periodic_x: bool,
+    perm: [usize; Q],
+    held_by: [usize; Q],
+    read: [usize; Q],
+    write: [usize; Q],
+    shift: [(isize, isize); Q],
+}
+
+impl InPlacePlan {
+    pub(crate) fn new(
+        perm: [usize; Q],
+        kind: InPlaceStep,
+        (width, specialisation): (Width, Specialisation),
+        periodic_x: bool,
+    ) -> Self {
+        let mut held_by = [0; Q];
+        for q in 0..Q {
+            held_by[perm[q]] = q;
+        }
+        let (read, write, shift): ([usize; Q], [usize; Q], [(isize, isize); Q]) = match kind {
+            InPlaceStep::Stream => (
+                perm,
+                std::array::from_fn(|q| perm[OPP[q]]),
+                std::array::from_fn(|a| (-CX[held_by[a]] as isize, -CY[held_by[a]] as isize)),
+            ),
+            InPlaceStep::Local => (std::array::from_fn(|q| perm[OPP[q]]), perm, [(0, 0); Q]),
+        };
+        InPlacePlan {
+            kind,
+            width,
+            specialisation,
+            periodic_x,
+            perm,
+            held_by,
+            read,
+            write,
+            shift,
+        }
+    }
+
+    /// The grid's rows cut by `tiling`, each tile's slices shifted as this step reads and
+    /// writes them (so that no two tiles share memory).
+    pub(crate) fn tiles<'a>(
+        &self,
+        arrays: [&'a mut [f64]; Q],
+        fields: (&'a mut [f64], &'a mut [f64], &'a mut [f64]),
+        shape: Shape,
+        tiling: &Tiling,
+    ) -> Vec<TileRows<'a>> {
+        tile_rows(arrays, self.shift.map(|(_, sy)| sy), fields, shape, tiling)
+    }
+
+    /// The step on the rows of `tile`, reading the force `[fx, fy]` and the labels of
+    /// the whole grid. A row's result does not depend on when, or on which thread, it
+    /// is updated: each population slot is read and written by one row only.
+    pub(crate) fn update(
+        &self,
+        tile: TileRows<'_>,
+        shape: Shape,
+        coefficients: &Coefficients,
+        [fx, fy]: [&[f64]; 2],
+        labels: &[u8],
+    ) {
         let TileRows {
             rows,
             mut arrays,
@@ -254,20 +313,21 @@ pub(crate) fn in_place_step(
             ux,
             uy,
         } = tile;
+        let fold = self.periodic_x && self.kind == InPlaceStep::Local;
         for j in rows.clone() {
             let global = shape.row(j as isize);
             let padded = (j - rows.start) * shape.stride;
             let local = padded + HALO;
-            if periodic_x && kind == InPlaceStep::Local {
+            if fold {
                 let mut it = arrays.iter_mut();
                 let mut row: [&mut [f64]; Q] = std::array::from_fn(|_| {
                     &mut it.next().expect("nine arrays")[padded..padded + shape.stride]
                 });
-                fold_periodic_x_row(&mut row, &perm, shape.nx, j, shape.ny);
+                fold_periodic_x_row(&mut row, &self.perm, shape.nx, j, shape.ny);
             }
             let (force, relaxation) =
-                coefficients_for(coefficients, specialisation, fx, fy, labels, global);
-            let mut it = arrays.iter_mut().zip(shift);
+                coefficients_for(coefficients, self.specialisation, fx, fy, labels, global);
+            let mut it = arrays.iter_mut().zip(self.shift);
             let row_arrays: [&mut [f64]; Q] = std::array::from_fn(|_| {
                 let (a, (sx, _)) = it.next().expect("nine arrays");
                 let start = (local as isize + sx) as usize;
@@ -276,24 +336,24 @@ pub(crate) fn in_place_step(
             let fields = local..local + shape.nx;
             let row = InPlaceRow {
                 arrays: row_arrays,
-                read,
-                write,
+                read: self.read,
+                write: self.write,
                 rho: &mut rho[fields.clone()],
                 ux: &mut ux[fields.clone()],
                 uy: &mut uy[fields],
             };
-            fused::fused_row_in_place(width, row, force, relaxation);
-            if periodic_x && kind == InPlaceStep::Local {
+            fused::fused_row_in_place(self.width, row, force, relaxation);
+            if fold {
                 for (a, array) in arrays.iter_mut().enumerate() {
                     copy_periodic_x_row(
                         &mut array[padded..padded + shape.stride],
                         shape.nx,
-                        held_by[a],
+                        self.held_by[a],
                     );
                 }
             }
         }
-    });
+    }
 }
 
 /// The force and relaxation a kernel of `specialisation` reads for the nodes `row`.

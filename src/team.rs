@@ -7,6 +7,11 @@
 //! steps the pool's workers each enter a loop that spins on an epoch counter, and the
 //! leader hands them one job per phase: the synchronisation then costs a few cache-line
 //! transfers instead of system calls.
+//!
+//! A team can also be given background work ([`Team::with_background`]): small units
+//! that the helpers take while they would otherwise wait for the leader's next job. The coupled step gives it the fluid rows away from every body, whose LB
+//! update does not depend on the solid step, so that the solid's serial parts no longer
+//! leave a core idle.
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -17,6 +22,10 @@ const SPINS_BEFORE_YIELD: u32 = 1 << 11;
 
 type Job = dyn Fn(usize) + Sync;
 
+/// A unit of background work: does one and returns `true`, or returns `false` if there
+/// is none left.
+type Background = dyn Fn() -> bool + Sync;
+
 /// The shared state of a team: the current job, its epoch, and who has finished it.
 pub struct Team {
     members: usize,
@@ -24,6 +33,12 @@ pub struct Team {
     done: AtomicUsize,
     quit: AtomicBool,
     job: Mutex<Option<&'static Job>>,
+    background: Mutex<Option<&'static Background>>,
+    /// Bumped whenever background work is set: a member that found the last one
+    /// exhausted tries again only after it changes.
+    background_generation: AtomicU64,
+    /// Members inside a unit of background work.
+    in_background: AtomicUsize,
     /// A helper's panic, re-raised by the leader so that it is not lost (or a hang).
     panic: Mutex<Option<Box<dyn std::any::Any + Send>>>,
 }
@@ -49,6 +64,9 @@ impl Team {
             done: AtomicUsize::new(0),
             quit: AtomicBool::new(false),
             job: Mutex::new(None),
+            background: Mutex::new(None),
+            background_generation: AtomicU64::new(0),
+            in_background: AtomicUsize::new(0),
             panic: Mutex::new(None),
         }
     }
@@ -86,7 +104,7 @@ impl Team {
     pub(crate) fn serve(&self, k: usize) {
         let mut seen = 0;
         loop {
-            wait_until(|| {
+            self.wait_doing_background(|| {
                 self.epoch.load(Ordering::Acquire) != seen || self.quit.load(Ordering::Acquire)
             });
             if self.quit.load(Ordering::Acquire) {
@@ -104,6 +122,104 @@ impl Team {
             }
             self.done.fetch_add(1, Ordering::Release);
         }
+    }
+
+    /// Waits until `ready`, taking units of background work meanwhile.
+    fn wait_doing_background(&self, mut ready: impl FnMut() -> bool) {
+        let mut exhausted = None;
+        let mut spins = 0u32;
+        while !ready() {
+            let generation = self.background_generation.load(Ordering::Acquire);
+            if exhausted != Some(generation) {
+                if self.background_unit() {
+                    spins = 0;
+                    continue;
+                }
+                exhausted = Some(generation);
+            }
+            if spins < SPINS_BEFORE_YIELD {
+                std::hint::spin_loop();
+                spins += 1;
+            } else {
+                std::thread::yield_now();
+            }
+        }
+    }
+
+    /// Runs one unit of the background work, if there is any; whether it did.
+    fn background_unit(&self) -> bool {
+        let unit = {
+            let slot = self
+                .background
+                .lock()
+                .expect("the background is stored whole");
+            let Some(unit) = *slot else {
+                return false;
+            };
+            // Counted under the lock, so that whoever clears the slot and then waits for
+            // the count to reach 0 also waits for this unit.
+            self.in_background.fetch_add(1, Ordering::AcqRel);
+            unit
+        };
+        let did = match std::panic::catch_unwind(std::panic::AssertUnwindSafe(unit)) {
+            Ok(did) => did,
+            Err(payload) => {
+                self.panic
+                    .lock()
+                    .expect("panics are stored whole")
+                    .get_or_insert(payload);
+                false
+            }
+        };
+        self.in_background.fetch_sub(1, Ordering::Release);
+        did
+    }
+
+    /// Runs `f` on the leader while the helpers take units of `background` whenever they
+    /// wait for its next job; returns when `f` has and no unit is still running. Units
+    /// left over are the caller's to finish. The leader takes none: whatever it leaves
+    /// to the helpers stays in their caches from one call to the next. With one member,
+    /// `background` is never called.
+    pub fn with_background<R>(
+        &self,
+        background: &(dyn Fn() -> bool + Sync),
+        f: impl FnOnce() -> R,
+    ) -> R {
+        if self.members == 1 {
+            return f();
+        }
+        // SAFETY: members call the unit only between taking it from the slot (under its
+        // lock, counting themselves in `in_background`) and uncounting themselves; the
+        // guard below clears the slot under the same lock and then waits for the count to
+        // reach 0, on return and on unwinding alike, so no member can reach `background`
+        // after its real lifetime ends.
+        let erased: &'static Background = unsafe {
+            std::mem::transmute::<&(dyn Fn() -> bool + Sync), &'static Background>(background)
+        };
+        struct Clear<'t>(&'t Team);
+        impl Drop for Clear<'_> {
+            fn drop(&mut self) {
+                *self
+                    .0
+                    .background
+                    .lock()
+                    .expect("the background is stored whole") = None;
+                wait_until(|| self.0.in_background.load(Ordering::Acquire) == 0);
+            }
+        }
+        *self
+            .background
+            .lock()
+            .expect("the background is stored whole") = Some(erased);
+        self.background_generation.fetch_add(1, Ordering::Release);
+        let result = {
+            let _clear = Clear(self);
+            f()
+        };
+        if let Some(payload) = self.panic.lock().expect("panics are stored whole").take() {
+            std::panic::resume_unwind(payload);
+        }
+        result
     }
 
     /// Releases the helpers from their loops.
@@ -172,5 +288,51 @@ mod tests {
         for c in &counts {
             assert_eq!(c.load(Ordering::Relaxed), 1000);
         }
+    }
+
+    #[test]
+    fn background_units_run_while_the_leader_works_and_each_runs_once() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let units = 10_000;
+        let next = AtomicUsize::new(0);
+        let runs: Vec<AtomicUsize> = (0..units).map(|_| AtomicUsize::new(0)).collect();
+        let team = Team::new(2);
+        let team = &team;
+        let background = || {
+            let k = next.fetch_add(1, Ordering::Relaxed);
+            if k >= units {
+                return false;
+            }
+            runs[k].fetch_add(1, Ordering::Relaxed);
+            true
+        };
+        let taken_while_busy = pool.scope(|s| {
+            s.spawn(move |_| team.serve(1));
+            let _dismiss = Dismiss(team);
+            team.with_background(&background, || {
+                // The leader's own serial work: the helper must be taking units meanwhile.
+                let start = std::time::Instant::now();
+                while next.load(Ordering::Relaxed) == 0
+                    && start.elapsed() < std::time::Duration::from_secs(5)
+                {
+                    std::hint::spin_loop();
+                }
+                let taken = next.load(Ordering::Relaxed);
+                // Jobs in between still reach the helper.
+                let jobs = AtomicUsize::new(0);
+                team.run(&|_| {
+                    jobs.fetch_add(1, Ordering::Relaxed);
+                });
+                assert_eq!(jobs.load(Ordering::Relaxed), 2);
+                taken
+            })
+        });
+        assert!(taken_while_busy > 0, "no unit ran while the leader worked");
+        // The units the helper did not take are the caller's to finish.
+        while background() {}
+        assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1));
     }
 }

@@ -424,9 +424,21 @@ impl WindowedBody {
     /// Steps 1–4: the filtered mid-step velocity, Heun + ENO2 advection of d on every
     /// node that has d, relabelling, the band; then the window follows the body.
     pub fn advect(&mut self, domain: &Domain, u: [&[f64]; 2], team: &Team) -> Result<()> {
+        self.gather_velocity(domain, u, team);
+        self.move_body(domain, team)
+    }
+
+    /// Step 1, the only part of the motion that reads the lattice: the advection
+    /// velocity from the fluid's u.
+    pub fn gather_velocity(&mut self, domain: &Domain, u: [&[f64]; 2], team: &Team) {
         timed(Phase::AdvectionVelocity, || {
             self.advection_velocity(domain, u, team)
         });
+    }
+
+    /// Steps 2–4 after [`WindowedBody::gather_velocity`]: they read and write the
+    /// window's state only.
+    pub fn move_body(&mut self, domain: &Domain, team: &Team) -> Result<()> {
         let [w, h] = self.size;
         let n = w * h;
         let work = &mut self.work;
@@ -779,6 +791,20 @@ impl WindowedBody {
         team: &Team,
         forced: &mut Vec<usize>,
     ) -> Result<()> {
+        self.window_force(domain, (driving, Some(rho), time), team)?;
+        self.scatter(domain, f, forced, None);
+        Ok(())
+    }
+
+    /// [`WindowedBody::add_force`] up to the force on the window's own nodes, which
+    /// [`WindowedBody::scatter`] then adds to the grid: this part reads no lattice field
+    /// but ρ, and that only for an anchored body (which must then be given `rho`).
+    pub fn window_force(
+        &mut self,
+        domain: &Domain,
+        (driving, rho, time): ([f64; 2], Option<&[f64]>, f64),
+        team: &Team,
+    ) -> Result<()> {
         let [w, h] = self.size;
         let mut work = std::mem::take(&mut self.work);
         if !work.flags_current {
@@ -820,7 +846,9 @@ impl WindowedBody {
                         anchor.center[0] + c * rel[0] - s * rel[1],
                         anchor.center[1] + s * rel[0] + c * rel[1],
                     ];
-                    let k_rho = super::ANCHOR_STIFFNESS * rho[domain.shape.idx(gi, gj)] * pull;
+                    let rho = rho.expect("an anchored body is given the density")
+                        [domain.shape.idx(gi, gj)];
+                    let k_rho = super::ANCHOR_STIFFNESS * rho * pull;
                     e[0] += k_rho * (target[0] - x[0]);
                     e[1] += k_rho * (target[1] - x[1]);
                 }
@@ -842,6 +870,27 @@ impl WindowedBody {
                 [wx, wy],
             )
         });
+        self.work = work;
+        Ok(())
+    }
+
+    /// Adds the force of [`WindowedBody::window_force`] to the grid's `f` at the nodes
+    /// of the window's row spans, appending them to `forced`; each lies in a row that
+    /// [`WindowedBody::grid_rows`] gave before the step began, which is checked against
+    /// `allowed` (per grid row) if given.
+    ///
+    /// # Panics
+    /// If a row to be written is not `allowed`: an overlapped step would have updated
+    /// it with the wrong force.
+    pub fn scatter(
+        &mut self,
+        domain: &Domain,
+        f: [&mut [f64]; 2],
+        forced: &mut Vec<usize>,
+        allowed: Option<&[bool]>,
+    ) {
+        let w = self.size[0];
+        let mut work = std::mem::take(&mut self.work);
         let [fx, fy] = f;
         // The owned range of a spanned axis: the period, without its images.
         let owned = |axis: usize| {
@@ -858,6 +907,13 @@ impl WindowedBody {
                     continue;
                 };
                 let (columns, span) = (owned(0), &work.spans[b]);
+                if let Some(allowed) = allowed {
+                    assert!(
+                        span.is_empty() || allowed[gj as usize],
+                        "body {} forces grid row {gj}, outside its window before the step",
+                        self.index
+                    );
+                }
                 // Beyond its span a row's force is 0: the driving force stays as it is.
                 for a in columns.start.max(span.start)..columns.end.min(span.end) {
                     if let Some(gi) = work.columns[a] {
@@ -870,7 +926,22 @@ impl WindowedBody {
             }
         });
         self.work = work;
-        Ok(())
+    }
+
+    /// Marks in `rows` (one per grid row) the rows this window covers. The force a step
+    /// gives the body lies in these rows as they are before its motion: it sits at nodes
+    /// of the band, which is extrapolated inside the window before the window follows.
+    pub fn grid_rows(&self, domain: &Domain, rows: &mut [bool]) {
+        for b in 0..self.size[1] {
+            if let Some((_, gj)) = domain.node(0, self.origin[1] + b as isize) {
+                rows[gj as usize] = true;
+            }
+        }
+    }
+
+    /// Whether the body has an anchor (whose pull reads the fluid's density).
+    pub fn is_anchored(&self) -> bool {
+        self.anchor.is_some()
     }
 
     /// The largest |Hσ| component over the faces.

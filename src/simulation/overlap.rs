@@ -1,0 +1,147 @@
+//! The coupled step with the in-place kernel, overlapped with the fluid away from the
+//! bodies.
+//!
+//! The LB update of a grid row holding no window node reads a force that is the driving
+//! force before and after the solid step, and the solid step, once it has read the
+//! fluid's velocity, reads nothing of the lattice (an unanchored body's). So those rows
+//! are handed to the team as background work ([`Team::with_background`]) while the
+//! bodies move and their stress is found: the solid step's serial parts (the band, the
+//! window's bookkeeping) and its uneven shares then keep the other core busy with fluid
+//! instead of idle. The remaining rows are updated once the bodies' force is on the
+//! grid. Each row is computed by the same code whenever it runs, so the results are
+//! bit-identical to the sequential step's.
+
+use super::{Simulation, relabel, reset_force};
+use crate::boundary::{fill_ghosts_but_periodic_x, fold_after_stream};
+use crate::error::Result;
+use crate::solid::Solid;
+use crate::step::{InPlacePlan, InPlaceStep};
+use crate::team::Team;
+use crate::tiles::{TileRows, Tiling};
+use lbrmt_kernels::Specialisation;
+use lbrmt_kernels::fused::Width;
+use std::sync::Mutex;
+
+impl Simulation {
+    /// Whether [`Simulation::overlapped_half`] can take the step: every body is in a
+    /// window and has no anchor (whose pull would read the density mid-step).
+    pub(super) fn can_overlap(&self) -> bool {
+        !self.solids.is_empty()
+            && self
+                .solids
+                .iter()
+                .all(|s| matches!(s, Solid::Windowed(w) if !w.is_anchored()))
+    }
+
+    /// The solid step and then one in-place half step of kind `kind`, with the rows away
+    /// from the bodies updated during the solid step. On a body's failure the rows
+    /// updated by then have taken this step and the others have not.
+    pub(super) fn overlapped_half(
+        &mut self,
+        team: &Team,
+        width: Width,
+        specialisation: Specialisation,
+        kind: InPlaceStep,
+    ) -> Result<()> {
+        let domain = self.domain();
+        let shape = domain.shape;
+        let driving = self.driving;
+        // The force is for the coming step, n = steps + 1 (SPEC §4: θ at t = n).
+        let time = (self.steps + 1) as f64;
+        // What reads the lattice comes first: the force reset, the advection velocity,
+        // and which rows the bodies' force may reach.
+        let mut busy = vec![false; shape.ny];
+        let mut forced = {
+            let (u, [fx, fy]) = self.lattice.velocity_and_force_mut();
+            let forced = reset_force(self.forced.take(), [fx, fy], &domain, driving);
+            for solid in &mut self.solids {
+                if let Solid::Windowed(w) = solid {
+                    w.gather_velocity(&domain, u, team);
+                    w.grid_rows(&domain, &mut busy);
+                }
+            }
+            forced
+        };
+        if self.solid_labels.iter().any(Option::is_some) {
+            self.coefficients.uniform_omega = None;
+        }
+        let plan = InPlacePlan::new(
+            self.lattice.perm(),
+            kind,
+            (width, specialisation),
+            self.boundaries.periodic_x(),
+        );
+        let view = self.lattice.in_place_view();
+        let (fx, fy, labels) = (view.fx, view.fy, view.labels);
+        let rows = plan.tiles(
+            view.arrays,
+            (view.rho, view.ux, view.uy),
+            shape,
+            &Tiling::new(1, shape.ny),
+        );
+        let (mut pending, free): (Vec<TileRows>, Vec<TileRows>) =
+            rows.into_iter().partition(|r| busy[r.rows.start]);
+        let free = Mutex::new(free);
+        let coefficients = &self.coefficients;
+        let solids = &mut self.solids;
+        let moved = {
+            let (fx, fy, labels) = (&*fx, &*fy, &*labels);
+            let background = || {
+                let row = free.lock().expect("rows are taken whole").pop();
+                row.map(|row| plan.update(row, shape, coefficients, [fx, fy], labels))
+                    .is_some()
+            };
+            team.with_background(&background, || -> Result<()> {
+                for solid in solids.iter_mut() {
+                    if let Solid::Windowed(w) = solid {
+                        w.move_body(&domain, team)?;
+                        w.window_force(&domain, (driving, None, time), team)?;
+                    }
+                }
+                Ok(())
+            })
+        };
+        let leftover = free.into_inner().expect("rows are taken whole");
+        moved?;
+        for solid in solids.iter_mut() {
+            if let Solid::Windowed(w) = solid {
+                w.scatter(&domain, [&mut *fx, &mut *fy], &mut forced, Some(&busy));
+            }
+        }
+        self.forced = Some(forced);
+        relabel(
+            solids,
+            &self.solid_labels,
+            &mut self.labelled,
+            labels,
+            &domain,
+        );
+        pending.extend(leftover);
+        pending.sort_unstable_by_key(|r| r.rows.start);
+        // The leader takes rows from the bottom, the helpers from the top, until they
+        // meet: the split adapts to who finished the solid step first, and a member's
+        // rows stay near those it had the step before (and in its cache).
+        let pending = Mutex::new(std::collections::VecDeque::from(pending));
+        let (fx, fy, labels) = (&*fx, &*fy, &*labels);
+        team.run(&|m| {
+            loop {
+                let row = {
+                    let mut rows = pending.lock().expect("rows are taken whole");
+                    if m == 0 {
+                        rows.pop_front()
+                    } else {
+                        rows.pop_back()
+                    }
+                };
+                let Some(row) = row else { break };
+                plan.update(row, shape, coefficients, [fx, fy], labels);
+            }
+        });
+        match kind {
+            InPlaceStep::Stream => fold_after_stream(&mut self.lattice, &self.boundaries, true),
+            InPlaceStep::Local => fill_ghosts_but_periodic_x(&mut self.lattice, &self.boundaries),
+        }
+        self.steps += 1;
+        Ok(())
+    }
+}
