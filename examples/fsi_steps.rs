@@ -23,15 +23,20 @@ fn main() {
         1e6 * secs / steps as f64,
         (sim.nx() * sim.ny()) as f64 * steps as f64 / secs / 1e6
     );
-    let mut solid = 0.0;
+    let (mut solid, mut other) = (0.0, 0.0);
     for phase in Phase::ALL {
         if let Some(t) = total(phase) {
             let us = 1e6 * t.as_secs_f64() / steps as f64;
-            solid += us;
+            if phase.is_solid() {
+                solid += us;
+            } else {
+                other += us;
+            }
             println!("  {:<18} {us:7.1} µs per step", format!("{phase:?}"));
         }
     }
     if solid > 0.0 {
         println!("  {:<18} {solid:7.1} µs per step", "solid, all phases");
+        println!("  {:<18} {other:7.1} µs per step", "the rest, timed");
     }
 }

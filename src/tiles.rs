@@ -163,24 +163,19 @@ impl TileRows<'_> {
     }
 }
 
-/// Cuts `array` (a whole lattice array) into one slice per tile, each tile's slice
-/// shifted by `row_shift` rows (−1, 0 or 1: the in-place streaming step reaches one row
-/// up or down, the halo row included).
-fn split_by_tiles<'a>(
-    array: &'a mut [f64],
-    shape: Shape,
-    tiling: &Tiling,
-    row_shift: isize,
-) -> Vec<&'a mut [f64]> {
+/// What is left of `array` (a whole lattice array) from the first halo node of row
+/// `row_shift` (−1, 0 or 1: the in-place streaming step reaches one row up or down, the
+/// halo row included): tiles' slices are cut from its front in order.
+fn from_row(array: &mut [f64], shape: Shape, row_shift: isize) -> &mut [f64] {
     let start = shape.idx(-(crate::lattice::HALO as isize), row_shift);
-    let (_, mut rest) = array.split_at_mut(start);
-    let mut out = Vec::with_capacity(tiling.count());
-    for rows in tiling.tiles() {
-        let (tile, tail) = std::mem::take(&mut rest).split_at_mut(rows.len() * shape.stride);
-        out.push(tile);
-        rest = tail;
-    }
-    out
+    &mut array[start..]
+}
+
+/// The first `len` values of `rest`, which keeps the others.
+fn cut<'a>(rest: &mut &'a mut [f64], len: usize) -> &'a mut [f64] {
+    let (front, back) = std::mem::take(rest).split_at_mut(len);
+    *rest = back;
+    front
 }
 
 /// The per-tile slices of the nine population arrays, array `a` shifted by
@@ -192,26 +187,25 @@ pub(crate) fn tile_rows<'a>(
     shape: Shape,
     tiling: &Tiling,
 ) -> Vec<TileRows<'a>> {
-    let mut arrays: Vec<std::vec::IntoIter<&mut [f64]>> = arrays
-        .into_iter()
-        .zip(row_shifts)
-        .map(|(a, shift)| split_by_tiles(a, shape, tiling, shift).into_iter())
-        .collect();
-    let mut fields = [rho, ux, uy].map(|f| split_by_tiles(f, shape, tiling, 0).into_iter());
-    tiling
-        .tiles()
-        .map(|rows| {
-            let next =
-                |it: &mut std::vec::IntoIter<&'a mut [f64]>| it.next().expect("one slice per tile");
-            TileRows {
-                rows,
-                arrays: std::array::from_fn(|a| next(&mut arrays[a])),
-                rho: next(&mut fields[0]),
-                ux: next(&mut fields[1]),
-                uy: next(&mut fields[2]),
-            }
-        })
-        .collect()
+    let mut shifts = row_shifts.into_iter();
+    let mut arrays: [&mut [f64]; Q] = arrays.map(|a| {
+        let shift = shifts.next().expect("one shift per array");
+        from_row(a, shape, shift)
+    });
+    let mut fields = [rho, ux, uy].map(|f| from_row(f, shape, 0));
+    let mut out = Vec::with_capacity(tiling.count());
+    for rows in tiling.tiles() {
+        let len = rows.len() * shape.stride;
+        let [rho, ux, uy] = fields.each_mut().map(|f| cut(f, len));
+        out.push(TileRows {
+            rows,
+            arrays: arrays.each_mut().map(|a| cut(a, len)),
+            rho,
+            ux,
+            uy,
+        });
+    }
+    out
 }
 
 /// Runs `work` on every tile, the team's members each taking a contiguous run of tiles

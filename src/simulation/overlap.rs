@@ -15,12 +15,14 @@ use super::{Simulation, relabel, reset_force};
 use crate::boundary::{fill_ghosts_but_periodic_x, fold_after_stream};
 use crate::error::Result;
 use crate::solid::Solid;
+use crate::solid::phases::{Phase, timed};
 use crate::step::{InPlacePlan, InPlaceStep};
 use crate::team::Team;
 use crate::tiles::{TileRows, Tiling};
 use lbrmt_kernels::Specialisation;
 use lbrmt_kernels::fused::Width;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 impl Simulation {
     /// Whether [`Simulation::overlapped_half`] can take the step: every body is in a
@@ -53,7 +55,9 @@ impl Simulation {
         let mut busy = vec![false; shape.ny];
         let mut forced = {
             let (u, [fx, fy]) = self.lattice.velocity_and_force_mut();
-            let forced = reset_force(self.forced.take(), [fx, fy], &domain, driving);
+            let forced = timed(Phase::ForceReset, || {
+                reset_force(self.forced.take(), [fx, fy], &domain, driving)
+            });
             for solid in &mut self.solids {
                 if let Solid::Windowed(w) = solid {
                     w.gather_velocity(&domain, u, team);
@@ -73,23 +77,32 @@ impl Simulation {
         );
         let view = self.lattice.in_place_view();
         let (fx, fy, labels) = (view.fx, view.fy, view.labels);
-        let rows = plan.tiles(
-            view.arrays,
-            (view.rho, view.ux, view.uy),
-            shape,
-            &Tiling::new(1, shape.ny),
-        );
-        let (mut pending, free): (Vec<TileRows>, Vec<TileRows>) =
-            rows.into_iter().partition(|r| busy[r.rows.start]);
-        let free = Mutex::new(free);
+        // One slot per grid row (a tile of height 1): rows are taken by index, so that
+        // the few hundred bytes of slices per row are not moved about.
+        let rows: Vec<Mutex<Option<TileRows>>> = timed(Phase::RowSplit, || {
+            let rows = plan.tiles(
+                view.arrays,
+                (view.rho, view.ux, view.uy),
+                shape,
+                &Tiling::new(1, shape.ny),
+            );
+            rows.into_iter().map(|r| Mutex::new(Some(r))).collect()
+        });
+        let take = |j: usize| rows[j].lock().expect("rows are taken whole").take();
+        let free: Vec<usize> = (0..shape.ny).filter(|&j| !busy[j]).collect();
+        let next_free = AtomicUsize::new(0);
         let coefficients = &self.coefficients;
         let solids = &mut self.solids;
         let moved = {
             let (fx, fy, labels) = (&*fx, &*fy, &*labels);
             let background = || {
-                let row = free.lock().expect("rows are taken whole").pop();
-                row.map(|row| plan.update(row, shape, coefficients, [fx, fy], labels))
-                    .is_some()
+                let Some(&j) = free.get(next_free.fetch_add(1, Ordering::Relaxed)) else {
+                    return false;
+                };
+                if let Some(row) = take(j) {
+                    plan.update(row, shape, coefficients, [fx, fy], labels);
+                }
+                true
             };
             team.with_background(&background, || -> Result<()> {
                 for solid in solids.iter_mut() {
@@ -101,7 +114,6 @@ impl Simulation {
                 Ok(())
             })
         };
-        let leftover = free.into_inner().expect("rows are taken whole");
         moved?;
         for solid in solids.iter_mut() {
             if let Solid::Windowed(w) = solid {
@@ -109,38 +121,48 @@ impl Simulation {
             }
         }
         self.forced = Some(forced);
-        relabel(
-            solids,
-            &self.solid_labels,
-            &mut self.labelled,
-            labels,
-            &domain,
-        );
-        pending.extend(leftover);
-        pending.sort_unstable_by_key(|r| r.rows.start);
+        timed(Phase::Relabel, || {
+            relabel(
+                solids,
+                &self.solid_labels,
+                &mut self.labelled,
+                labels,
+                &domain,
+            )
+        });
+        // The rows left, in order: the busy ones and the free ones not taken.
+        let done = next_free.load(Ordering::Relaxed).min(free.len());
+        let mut pending: Vec<usize> = (0..shape.ny).filter(|&j| busy[j]).collect();
+        pending.extend_from_slice(&free[done..]);
+        pending.sort_unstable();
         // The leader takes rows from the bottom, the helpers from the top, until they
         // meet: the split adapts to who finished the solid step first, and a member's
         // rows stay near those it had the step before (and in its cache).
-        let pending = Mutex::new(std::collections::VecDeque::from(pending));
+        let ends = Mutex::new(0..pending.len());
         let (fx, fy, labels) = (&*fx, &*fy, &*labels);
-        team.run(&|m| {
-            loop {
-                let row = {
-                    let mut rows = pending.lock().expect("rows are taken whole");
-                    if m == 0 {
-                        rows.pop_front()
-                    } else {
-                        rows.pop_back()
+        timed(Phase::RemainingRows, || {
+            team.run(&|m| {
+                loop {
+                    let k = {
+                        let mut ends = ends.lock().expect("rows are taken whole");
+                        if m == 0 {
+                            ends.next()
+                        } else {
+                            ends.next_back()
+                        }
+                    };
+                    let Some(k) = k else { break };
+                    if let Some(row) = take(pending[k]) {
+                        plan.update(row, shape, coefficients, [fx, fy], labels);
                     }
-                };
-                let Some(row) = row else { break };
-                plan.update(row, shape, coefficients, [fx, fy], labels);
-            }
+                }
+            })
         });
-        match kind {
+        drop(rows);
+        timed(Phase::Boundaries, || match kind {
             InPlaceStep::Stream => fold_after_stream(&mut self.lattice, &self.boundaries, true),
             InPlaceStep::Local => fill_ghosts_but_periodic_x(&mut self.lattice, &self.boundaries),
-        }
+        });
         self.steps += 1;
         Ok(())
     }

@@ -1,9 +1,10 @@
-//! Wall time per phase of the solid step, for profiling: built only with the
+//! Wall time per phase of the coupled step on its leader, for profiling: built only with the
 //! `phase-timers` feature (`cargo run --release --features phase-timers --example
 //! fsi_steps cavity-disc`), a call that costs nothing otherwise. Sampling profilers
 //! blur these phases together, since most of them are inlined into one another.
 
-/// The phases of a windowed body's step, in their order.
+/// The phases of a windowed body's step, in their order, then the other parts of an
+/// overlapped coupled step (those the leader spends outside the solid).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
     /// The filtered mid-step velocity.
@@ -26,11 +27,21 @@ pub enum Phase {
     Divergence,
     /// The force written to the grid.
     Scatter,
+    /// The force set back to the driving force where the bodies set it last step.
+    ForceReset,
+    /// The lattice cut into rows, and the rows no window covers set aside.
+    RowSplit,
+    /// The bodies' own τ given to their nodes.
+    Relabel,
+    /// The LB update of the rows not done during the solid step.
+    RemainingRows,
+    /// The boundaries after the LB update (folding, ghosts).
+    Boundaries,
 }
 
 impl Phase {
     /// Every phase.
-    pub const ALL: [Phase; 10] = [
+    pub const ALL: [Phase; 15] = [
         Phase::AdvectionVelocity,
         Phase::FirstStage,
         Phase::SecondStage,
@@ -41,7 +52,17 @@ impl Phase {
         Phase::FaceStress,
         Phase::Divergence,
         Phase::Scatter,
+        Phase::ForceReset,
+        Phase::RowSplit,
+        Phase::Relabel,
+        Phase::RemainingRows,
+        Phase::Boundaries,
     ];
+
+    /// Whether the phase is part of a body's step (the others are the coupled step's).
+    pub fn is_solid(self) -> bool {
+        (self as usize) <= Phase::Scatter as usize
+    }
 }
 
 #[cfg(feature = "phase-timers")]
