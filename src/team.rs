@@ -93,7 +93,9 @@ impl Team {
         self.done.store(0, Ordering::Relaxed);
         self.epoch.fetch_add(1, Ordering::Release);
         job(0);
-        wait_until(|| self.done.load(Ordering::Acquire) == self.members - 1);
+        crate::solid::phases::timed(crate::solid::phases::Phase::LeaderWaits, || {
+            wait_until(|| self.done.load(Ordering::Acquire) == self.members - 1)
+        });
         *self.job.lock().expect("a team member panicked") = None;
         if let Some(payload) = self.panic.lock().expect("panics are stored whole").take() {
             std::panic::resume_unwind(payload);

@@ -37,11 +37,14 @@ pub enum Phase {
     RemainingRows,
     /// The boundaries after the LB update (folding, ghosts).
     Boundaries,
+    /// The leader waiting for the helpers at the end of its jobs (over the whole step:
+    /// it is inside the other phases' times too).
+    LeaderWaits,
 }
 
 impl Phase {
     /// Every phase.
-    pub const ALL: [Phase; 15] = [
+    pub const ALL: [Phase; 16] = [
         Phase::AdvectionVelocity,
         Phase::FirstStage,
         Phase::SecondStage,
@@ -57,6 +60,7 @@ impl Phase {
         Phase::Relabel,
         Phase::RemainingRows,
         Phase::Boundaries,
+        Phase::LeaderWaits,
     ];
 
     /// Whether the phase is part of a body's step (the others are the coupled step's).

@@ -34,6 +34,9 @@ const RING: isize = 2;
 /// this many image nodes on each side, so that every stencil (the widest is the band's
 /// least-squares window) sees periodic neighbours without wrapping indices.
 const SPAN_IMAGES: isize = 8;
+/// Rows beyond the band that the next step's force may reach ([`WindowedBody::grid_rows`]):
+/// one for the motion, one to spare.
+const MOTION_ROWS: isize = 2;
 
 /// The domain a window lives in.
 #[derive(Clone, Copy, Debug)]
@@ -928,12 +931,24 @@ impl WindowedBody {
         self.work = work;
     }
 
-    /// Marks in `rows` (one per grid row) the rows this window covers. The force a step
-    /// gives the body lies in these rows as they are before its motion: it sits at nodes
-    /// of the band, which is extrapolated inside the window before the window follows.
+    /// Marks in `rows` (one per grid row) the rows the force of the coming step may
+    /// reach: the rows of the band, widened by [`MOTION_ROWS`]. That force sits at band
+    /// nodes, and a step's motion (less than a node, SPEC §5) moves the solid, and with
+    /// it the band, by less than a row.
     pub fn grid_rows(&self, domain: &Domain, rows: &mut [bool]) {
-        for b in 0..self.size[1] {
-            if let Some((_, gj)) = domain.node(0, self.origin[1] + b as isize) {
+        let [w, h] = self.size;
+        let banded = |b: usize| {
+            self.layer[b * w..(b + 1) * w]
+                .iter()
+                .any(|&l| l != NO_LAYER)
+        };
+        let (Some(first), Some(last)) = ((0..h).find(|&b| banded(b)), (0..h).rfind(|&b| banded(b)))
+        else {
+            return;
+        };
+        let (first, last) = (first as isize - MOTION_ROWS, last as isize + MOTION_ROWS);
+        for b in first.max(0)..=last.min(h as isize - 1) {
+            if let Some((_, gj)) = domain.node(0, self.origin[1] + b) {
                 rows[gj as usize] = true;
             }
         }
