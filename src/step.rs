@@ -233,7 +233,7 @@ pub(crate) fn in_place_step(
         tiling,
     );
     for_each_tile(tiles, view.shape.ny, team, |tile| {
-        plan.update(tile, view.shape, coefficients, [fx, fy], labels);
+        plan.update(tile, view.shape, coefficients, ([fx, fy], None), labels);
     });
 }
 
@@ -296,14 +296,16 @@ impl InPlacePlan {
     }
 
     /// The step on the rows of `tile`, reading the force `[fx, fy]` and the labels of
-    /// the whole grid. A row's result does not depend on when, or on which thread, it
-    /// is updated: each population slot is read and written by one row only.
+    /// the whole grid; or, with `known_force`, taking that force for every node of the
+    /// tile (the uniform-force kernel gives the per-node kernel's bits on uniform
+    /// data, reading less). A row's result does not depend on when, or on which
+    /// thread, it is updated: each population slot is read and written by one row only.
     pub(crate) fn update(
         &self,
         tile: TileRows<'_>,
         shape: Shape,
         coefficients: &Coefficients,
-        [fx, fy]: [&[f64]; 2],
+        ([fx, fy], known_force): ([&[f64]; 2], Option<[f64; 2]>),
         labels: &[u8],
     ) {
         let TileRows {
@@ -325,8 +327,11 @@ impl InPlacePlan {
                 });
                 fold_periodic_x_row(&mut row, &self.perm, shape.nx, j, shape.ny);
             }
-            let (force, relaxation) =
+            let (mut force, relaxation) =
                 coefficients_for(coefficients, self.specialisation, fx, fy, labels, global);
+            if let Some([fx, fy]) = known_force {
+                force = Force::Uniform { fx, fy };
+            }
             let mut it = arrays.iter_mut().zip(self.shift);
             let row_arrays: [&mut [f64]; Q] = std::array::from_fn(|_| {
                 let (a, (sx, _)) = it.next().expect("nine arrays");

@@ -100,7 +100,7 @@ impl Simulation {
                     return false;
                 };
                 if let Some(row) = take(j) {
-                    plan.update(row, shape, coefficients, [fx, fy], labels);
+                    plan.update(row, shape, coefficients, ([fx, fy], Some(driving)), labels);
                 }
                 true
             };
@@ -152,8 +152,11 @@ impl Simulation {
                         }
                     };
                     let Some(k) = k else { break };
-                    if let Some(row) = take(pending[k]) {
-                        plan.update(row, shape, coefficients, [fx, fy], labels);
+                    let j = pending[k];
+                    // A free row's force is the driving force at every node.
+                    let known = (!busy[j]).then_some(driving);
+                    if let Some(row) = take(j) {
+                        plan.update(row, shape, coefficients, ([fx, fy], known), labels);
                     }
                 }
             })
