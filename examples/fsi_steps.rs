@@ -29,7 +29,7 @@ fn main() {
             let us = 1e6 * t.as_secs_f64() / steps as f64;
             if phase.is_solid() {
                 solid += us;
-            } else if phase != Phase::LeaderWaits {
+            } else if !matches!(phase, Phase::LeaderWaits | Phase::HelperWaits) {
                 other += us;
             }
             println!("  {:<18} {us:7.1} µs per step", format!("{phase:?}"));

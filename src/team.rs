@@ -106,8 +106,10 @@ impl Team {
     pub(crate) fn serve(&self, k: usize) {
         let mut seen = 0;
         loop {
-            self.wait_doing_background(|| {
-                self.epoch.load(Ordering::Acquire) != seen || self.quit.load(Ordering::Acquire)
+            crate::solid::phases::timed(crate::solid::phases::Phase::HelperWaits, || {
+                self.wait_doing_background(|| {
+                    self.epoch.load(Ordering::Acquire) != seen || self.quit.load(Ordering::Acquire)
+                })
             });
             if self.quit.load(Ordering::Acquire) {
                 return;
@@ -133,7 +135,7 @@ impl Team {
         while !ready() {
             let generation = self.background_generation.load(Ordering::Acquire);
             if exhausted != Some(generation) {
-                if self.background_unit() {
+                if crate::solid::phases::untimed(|| self.background_unit()) {
                     spins = 0;
                     continue;
                 }

@@ -40,11 +40,14 @@ pub enum Phase {
     /// The leader waiting for the helpers at the end of its jobs (over the whole step:
     /// it is inside the other phases' times too).
     LeaderWaits,
+    /// The helpers waiting for the leader's next job, but for the background work they
+    /// take meanwhile (summed over the helpers).
+    HelperWaits,
 }
 
 impl Phase {
     /// Every phase.
-    pub const ALL: [Phase; 16] = [
+    pub const ALL: [Phase; 17] = [
         Phase::AdvectionVelocity,
         Phase::FirstStage,
         Phase::SecondStage,
@@ -61,6 +64,7 @@ impl Phase {
         Phase::RemainingRows,
         Phase::Boundaries,
         Phase::LeaderWaits,
+        Phase::HelperWaits,
     ];
 
     /// Whether the phase is part of a body's step (the others are the coupled step's).
@@ -78,6 +82,10 @@ mod timers {
 
     pub fn add(phase: Phase, nanos: u64) {
         NANOS[phase as usize].fetch_add(nanos, Ordering::Relaxed);
+    }
+
+    pub fn subtract(phase: Phase, nanos: u64) {
+        NANOS[phase as usize].fetch_sub(nanos, Ordering::Relaxed);
     }
 
     pub fn total(phase: Phase) -> std::time::Duration {
@@ -98,6 +106,23 @@ pub(crate) fn timed<T>(phase: Phase, f: impl FnOnce() -> T) -> T {
     #[cfg(not(feature = "phase-timers"))]
     {
         let _ = phase;
+        f()
+    }
+}
+
+/// Runs `f`, leaving its wall time out of the phase timed around it (only
+/// [`Phase::HelperWaits`] has anything inside it to leave out).
+#[inline(always)]
+pub(crate) fn untimed<T>(f: impl FnOnce() -> T) -> T {
+    #[cfg(feature = "phase-timers")]
+    {
+        let start = std::time::Instant::now();
+        let out = f();
+        timers::subtract(Phase::HelperWaits, start.elapsed().as_nanos() as u64);
+        out
+    }
+    #[cfg(not(feature = "phase-timers"))]
+    {
         f()
     }
 }

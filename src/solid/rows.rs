@@ -1,20 +1,12 @@
-//! Solid work shared among the run's team: a window's rows, split into one contiguous
-//! share per member. Each member writes only its share of the outputs, handed to it as
-//! its own slices, so no two members touch the same memory.
+//! Solid work shared among the run's team: a window's rows, in contiguous chunks the
+//! members take as they come. Each member writes only its chunks of the outputs, handed
+//! to it as its own slices, so no two members touch the same memory.
 
 use crate::team::Team;
 use std::ops::Range;
 use std::sync::Mutex;
 
-/// `0..n` in `members` contiguous shares, as even as they can be.
-pub(crate) fn shares(n: usize, members: usize) -> Vec<Range<usize>> {
-    let members = members.max(1);
-    (0..members)
-        .map(|m| (m * n / members)..((m + 1) * n / members))
-        .collect()
-}
-
-/// Runs `job(rows, parts)` on every member for its share of the `h` rows of a window
+/// Runs `job(rows, parts)` on every member for each chunk it takes of the `h` rows of a window
 /// `w` wide; `parts[o]` is the member's part of output `o` (row-major, `w` per row),
 /// starting at row `rows.start`.
 pub(crate) fn for_rows<const N: usize>(
@@ -34,6 +26,11 @@ type Share<'a, const N: usize, U> = ([&'a mut [f64]; N], &'a mut [U]);
 
 /// [`for_rows`] with one more output of another type, `extra` (`w` per row, or empty:
 /// then every member gets an empty part).
+///
+/// The rows go out in chunks, the leader taking them from the bottom and the helpers
+/// from the top until they meet, so a member slowed down (its cache filled by the
+/// background fluid rows, or a late start behind a unit of them) takes fewer rows
+/// instead of keeping the others waiting; each member's rows stay one block.
 pub(crate) fn for_rows_with<const N: usize, U: Send>(
     team: &Team,
     w: usize,
@@ -42,7 +39,14 @@ pub(crate) fn for_rows_with<const N: usize, U: Send>(
     extra: &mut [U],
     job: impl Fn(Range<usize>, [&mut [f64]; N], &mut [U]) + Sync,
 ) {
-    let ranges = shares(h, team.members());
+    let members = team.members();
+    // A few chunks per member: enough to even the members out, few enough that a
+    // job's per-call scratch costs nothing.
+    let chunk = h.div_ceil(4 * members).max(1);
+    let ranges: Vec<Range<usize>> = (0..h)
+        .step_by(chunk)
+        .map(|r| r..(r + chunk).min(h))
+        .collect();
     let mut split: Vec<Vec<&mut [f64]>> = ranges.iter().map(|_| Vec::with_capacity(N)).collect();
     for out in outs {
         let mut rest = &mut out[..w * h];
@@ -63,13 +67,22 @@ pub(crate) fn for_rows_with<const N: usize, U: Send>(
             Mutex::new(v.try_into().ok().map(|v| (v, mine)))
         })
         .collect();
+    let ends = Mutex::new(0..ranges.len());
     team.run(&|m| {
-        let mine = parts[m]
-            .lock()
-            .expect("a member's share is taken once")
-            .take();
-        if let Some((mine, extra)) = mine {
-            job(ranges[m].clone(), mine, extra);
+        loop {
+            let c = {
+                let mut ends = ends.lock().expect("chunks are taken whole");
+                if m == 0 {
+                    ends.next()
+                } else {
+                    ends.next_back()
+                }
+            };
+            let Some(c) = c else { break };
+            let mine = parts[c].lock().expect("a chunk is taken once").take();
+            if let Some((mine, extra)) = mine {
+                job(ranges[c].clone(), mine, extra);
+            }
         }
     });
 }
@@ -77,21 +90,6 @@ pub(crate) fn for_rows_with<const N: usize, U: Send>(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn shares_cover_every_index_once_in_order() {
-        for n in [0, 1, 7, 100] {
-            for members in 1..5 {
-                let s = shares(n, members);
-                assert_eq!(s.len(), members);
-                assert_eq!(s[0].start, 0);
-                assert_eq!(s[members - 1].end, n);
-                for pair in s.windows(2) {
-                    assert_eq!(pair[0].end, pair[1].start);
-                }
-            }
-        }
-    }
 
     #[test]
     fn every_row_is_written_by_its_member_at_its_place() {
