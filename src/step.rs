@@ -233,8 +233,24 @@ pub(crate) fn in_place_step(
         tiling,
     );
     for_each_tile(tiles, view.shape.ny, team, |tile| {
-        plan.update(tile, view.shape, coefficients, ([fx, fy], None), labels);
+        plan.update(
+            tile,
+            view.shape,
+            coefficients,
+            RowForce::Grid([fx, fy]),
+            labels,
+        );
     });
+}
+
+/// Where an in-place row update takes its force from.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum RowForce<'a> {
+    /// The grid's arrays `[fx, fy]` (whole-grid layout), as the coefficients say.
+    Grid([&'a [f64]; 2]),
+    /// This force at every node of the row, read from nowhere: the uniform-force kernel
+    /// gives the per-node kernel's bits on uniform data.
+    Known([f64; 2]),
 }
 
 /// What an in-place step of one kind does to each row: which array each population is
@@ -295,17 +311,15 @@ impl InPlacePlan {
         tile_rows(arrays, self.shift.map(|(_, sy)| sy), fields, shape, tiling)
     }
 
-    /// The step on the rows of `tile`, reading the force `[fx, fy]` and the labels of
-    /// the whole grid; or, with `known_force`, taking that force for every node of the
-    /// tile (the uniform-force kernel gives the per-node kernel's bits on uniform
-    /// data, reading less). A row's result does not depend on when, or on which
+    /// The step on the rows of `tile`, reading the labels of the whole grid and the
+    /// force as `force` says. A row's result does not depend on when, or on which
     /// thread, it is updated: each population slot is read and written by one row only.
     pub(crate) fn update(
         &self,
         tile: TileRows<'_>,
         shape: Shape,
         coefficients: &Coefficients,
-        ([fx, fy], known_force): ([&[f64]; 2], Option<[f64; 2]>),
+        force: RowForce<'_>,
         labels: &[u8],
     ) {
         let TileRows {
@@ -327,11 +341,15 @@ impl InPlacePlan {
                 });
                 fold_periodic_x_row(&mut row, &self.perm, shape.nx, j, shape.ny);
             }
-            let (mut force, relaxation) =
-                coefficients_for(coefficients, self.specialisation, fx, fy, labels, global);
-            if let Some([fx, fy]) = known_force {
-                force = Force::Uniform { fx, fy };
-            }
+            let (force, relaxation) = match force {
+                RowForce::Grid([fx, fy]) => {
+                    coefficients_for(coefficients, self.specialisation, fx, fy, labels, global)
+                }
+                RowForce::Known([fx, fy]) => (
+                    Force::Uniform { fx, fy },
+                    relaxation_for(coefficients, self.specialisation, labels, global),
+                ),
+            };
             let mut it = arrays.iter_mut().zip(self.shift);
             let row_arrays: [&mut [f64]; Q] = std::array::from_fn(|_| {
                 let (a, (sx, _)) = it.next().expect("nine arrays");
@@ -370,17 +388,28 @@ fn coefficients_for<'a>(
     labels: &'a [u8],
     row: Range<usize>,
 ) -> (Force<'a>, Relaxation<'a>) {
+    let force = match specialisation {
+        Specialisation::Uniform => coefficients.force(fx, fy, row.clone()),
+        Specialisation::Field => Force::Field {
+            fx: &fx[row.clone()],
+            fy: &fy[row.clone()],
+        },
+    };
+    (
+        force,
+        relaxation_for(coefficients, specialisation, labels, row),
+    )
+}
+
+/// The relaxation a kernel of `specialisation` reads for the nodes `row`.
+fn relaxation_for<'a>(
+    coefficients: &'a Coefficients,
+    specialisation: Specialisation,
+    labels: &'a [u8],
+    row: Range<usize>,
+) -> Relaxation<'a> {
     match specialisation {
-        Specialisation::Uniform => (
-            coefficients.force(fx, fy, row.clone()),
-            coefficients.relaxation(labels, row),
-        ),
-        Specialisation::Field => (
-            Force::Field {
-                fx: &fx[row.clone()],
-                fy: &fy[row.clone()],
-            },
-            coefficients.relaxation_by_label(labels, row),
-        ),
+        Specialisation::Uniform => coefficients.relaxation(labels, row),
+        Specialisation::Field => coefficients.relaxation_by_label(labels, row),
     }
 }

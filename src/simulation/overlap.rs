@@ -16,7 +16,7 @@ use crate::boundary::{fill_ghosts_but_periodic_x, fold_after_stream};
 use crate::error::Result;
 use crate::solid::Solid;
 use crate::solid::phases::{Phase, timed};
-use crate::step::{InPlacePlan, InPlaceStep};
+use crate::step::{InPlacePlan, InPlaceStep, RowForce};
 use crate::team::Team;
 use crate::tiles::{TileRows, Tiling};
 use lbrmt_kernels::Specialisation;
@@ -50,22 +50,18 @@ impl Simulation {
         let driving = self.driving;
         // The force is for the coming step, n = steps + 1 (SPEC §4: θ at t = n).
         let time = (self.steps + 1) as f64;
-        // What reads the lattice comes first: the force reset, the advection velocity,
-        // and which rows the bodies' force may reach.
+        // What reads the lattice comes first: the advection velocity, and which rows
+        // the bodies' force may reach.
         let mut busy = vec![false; shape.ny];
-        let mut forced = {
-            let (u, [fx, fy]) = self.lattice.velocity_and_force_mut();
-            let forced = timed(Phase::ForceReset, || {
-                reset_force(self.forced.take(), [fx, fy], &domain, driving)
-            });
+        {
+            let (u, _) = self.lattice.velocity_and_force_mut();
             for solid in &mut self.solids {
                 if let Solid::Windowed(w) = solid {
                     w.gather_velocity(&domain, u, team);
                     w.grid_rows(&domain, &mut busy);
                 }
             }
-            forced
-        };
+        }
         if self.solid_labels.iter().any(Option::is_some) {
             self.coefficients.uniform_omega = None;
         }
@@ -93,34 +89,39 @@ impl Simulation {
         let next_free = AtomicUsize::new(0);
         let coefficients = &self.coefficients;
         let solids = &mut self.solids;
+        let forced_before = self.forced.take();
+        // The free rows take the driving force without reading the grid's, which the
+        // leader meanwhile sets back to it and then gives the bodies' force.
         let moved = {
-            let (fx, fy, labels) = (&*fx, &*fy, &*labels);
+            let labels = &*labels;
             let background = || {
                 let Some(&j) = free.get(next_free.fetch_add(1, Ordering::Relaxed)) else {
                     return false;
                 };
                 if let Some(row) = take(j) {
-                    plan.update(row, shape, coefficients, ([fx, fy], Some(driving)), labels);
+                    plan.update(row, shape, coefficients, RowForce::Known(driving), labels);
                 }
                 true
             };
-            team.with_background(&background, || -> Result<()> {
+            team.with_background(&background, || -> Result<Vec<usize>> {
+                let mut forced = timed(Phase::ForceReset, || {
+                    reset_force(forced_before, [&mut *fx, &mut *fy], &domain, driving)
+                });
                 for solid in solids.iter_mut() {
                     if let Solid::Windowed(w) = solid {
                         w.move_body(&domain, team)?;
                         w.window_force(&domain, (driving, None, time), team)?;
                     }
                 }
-                Ok(())
+                for solid in solids.iter_mut() {
+                    if let Solid::Windowed(w) = solid {
+                        w.scatter(&domain, [&mut *fx, &mut *fy], &mut forced, Some(&busy));
+                    }
+                }
+                Ok(forced)
             })
         };
-        moved?;
-        for solid in solids.iter_mut() {
-            if let Solid::Windowed(w) = solid {
-                w.scatter(&domain, [&mut *fx, &mut *fy], &mut forced, Some(&busy));
-            }
-        }
-        self.forced = Some(forced);
+        self.forced = Some(moved?);
         timed(Phase::Relabel, || {
             relabel(
                 solids,
@@ -154,9 +155,13 @@ impl Simulation {
                     let Some(k) = k else { break };
                     let j = pending[k];
                     // A free row's force is the driving force at every node.
-                    let known = (!busy[j]).then_some(driving);
+                    let force = if busy[j] {
+                        RowForce::Grid([fx, fy])
+                    } else {
+                        RowForce::Known(driving)
+                    };
                     if let Some(row) = take(j) {
-                        plan.update(row, shape, coefficients, ([fx, fy], known), labels);
+                        plan.update(row, shape, coefficients, force, labels);
                     }
                 }
             })
