@@ -542,10 +542,22 @@ impl WindowedBody {
         };
         let mut columns = std::mem::take(&mut self.work.columns);
         domain.columns(self.origin[0] - RING, rs[0], &mut columns);
+        // The ring's columns as runs of consecutive grid columns (one, or two where the
+        // window wraps around a periodic side): (first ring column, its grid column,
+        // length), so that each run is one slice operation per row.
+        let mut runs: Vec<(usize, usize, usize)> = Vec::new();
+        for (a, gi) in columns.iter().enumerate() {
+            let Some(gi) = *gi else { continue };
+            match runs.last_mut() {
+                Some((a0, g0, len)) if *a0 + *len == a && *g0 + *len == gi as usize => *len += 1,
+                _ => runs.push((a, gi as usize, 1)),
+            }
+        }
         {
             let [u0, u1] = &mut ub;
             let [p0, p1] = &mut self.previous_u;
             let origin = self.origin;
+            let runs = &runs;
             for_rows(
                 team,
                 rs[0],
@@ -557,21 +569,21 @@ impl WindowedBody {
                             continue;
                         };
                         let local = (b - rows.start) * rs[0];
-                        for (a, gi) in columns.iter().enumerate() {
-                            let Some(gi) = *gi else { continue };
-                            let (k, g) = (local + a, domain.shape.idx(gi, gj));
+                        for &(a0, gi0, len) in runs {
+                            let (k, g) = (local + a0, domain.shape.idx(gi0 as isize, gj));
                             for (c, (ub, previous)) in [(&mut *u0, &mut *p0), (&mut *u1, &mut *p1)]
                                 .into_iter()
                                 .enumerate()
                             {
-                                let now = u[c][g];
-                                let before = if previous[k].is_nan() {
-                                    now
-                                } else {
-                                    previous[k]
-                                };
-                                ub[k] = 1.5 * now - 0.5 * before;
-                                previous[k] = now;
+                                for ((ub, previous), &now) in ub[k..k + len]
+                                    .iter_mut()
+                                    .zip(&mut previous[k..k + len])
+                                    .zip(&u[c][g..g + len])
+                                {
+                                    let before = if previous.is_nan() { now } else { *previous };
+                                    *ub = 1.5 * now - 0.5 * before;
+                                    *previous = now;
+                                }
                             }
                         }
                     }
