@@ -2,58 +2,84 @@
 //! bodies move) must give the bits of the plain sequence: solid step, then the LB step.
 //! The two-buffer kernel on one thread takes the plain sequence; the in-place kernel on
 //! two threads overlaps. Two bodies, one with a τ of its own, are carried along a
-//! periodic channel far enough that their windows follow them across rows and across
-//! the periodic edge.
+//! periodic channel, along y and along x, far enough that their windows follow them
+//! across rows or columns and across the periodic edge.
 
 use lbrmt::{Body, BodyShape, Boundaries, Config, Forcing, Side, Simulation, Variant};
 use lbrmt_kernels::d2q9::viscosity;
 
-fn channel(kernel: &str, threads: usize) -> Simulation {
-    let (nx, ny, tau) = (40, 120, 0.8);
+/// A channel periodic along `axis` (walls across it), 40 wide and 120 long, driven
+/// along it, with its flow at the steady profile from the start.
+fn channel(kernel: &str, threads: usize, axis: usize) -> Simulation {
+    let (width, length, tau) = (40, 120, 0.8);
+    let (nx, ny) = if axis == 0 {
+        (length, width)
+    } else {
+        (width, length)
+    };
     let mut config = Config::new(nx, ny, tau);
-    config.boundaries = Boundaries {
-        left: Side::Wall,
-        right: Side::Wall,
-        bottom: Side::Periodic,
-        top: Side::Periodic,
+    let (along, across) = (Side::Periodic, Side::Wall);
+    config.boundaries = if axis == 0 {
+        Boundaries {
+            left: along,
+            right: along,
+            bottom: across,
+            top: across,
+        }
+    } else {
+        Boundaries {
+            left: across,
+            right: across,
+            bottom: along,
+            top: along,
+        }
     };
     let u_max = 0.06;
-    let force = 8.0 * viscosity(tau) * u_max / (nx * nx) as f64;
-    config.forcing = Forcing::Uniform([0.0, force]);
+    let force = 8.0 * viscosity(tau) * u_max / (width * width) as f64;
+    let mut f = [0.0; 2];
+    f[axis] = force;
+    config.forcing = Forcing::Uniform(f);
+    // (along the channel, across it) to (x, y).
+    let at = |a: f64, c: f64| if axis == 0 { [a, c] } else { [c, a] };
     let mut disc = Body::whole_domain(2e-3, 2e-3);
     disc.shape = BodyShape::Disc {
-        center: [20.0, 95.0],
+        center: at(95.0, 20.0),
         radius: 6.0,
     };
     disc.tau = Some(1.1);
     let mut block = Body::whole_domain(1e-3, 3e-3);
+    let [w, h] = at(8.0, 12.0);
     block.shape = BodyShape::Rectangle {
-        center: [20.0, 40.0],
-        width: 12.0,
-        height: 8.0,
+        center: at(40.0, 20.0),
+        width: w,
+        height: h,
     };
     config.bodies = vec![disc, block];
     config.kernel = Some(kernel.parse::<Variant>().expect("a known kernel"));
     config.threads = Some(threads);
-    // The flow needs a while to start; begin with it at its steady profile.
+    let profile = |k: usize| {
+        let c = if axis == 0 { k / nx } else { k % nx } as f64 + 0.5;
+        4.0 * u_max * c * (width as f64 - c) / (width * width) as f64
+    };
+    let (ux, uy) = if axis == 0 {
+        ((0..nx * ny).map(profile).collect(), vec![0.0; nx * ny])
+    } else {
+        (vec![0.0; nx * ny], (0..nx * ny).map(profile).collect())
+    };
     config.initial = lbrmt::Initial::Fields {
         rho: vec![1.0; nx * ny],
-        ux: vec![0.0; nx * ny],
-        uy: (0..nx * ny)
-            .map(|k| {
-                let x = (k % nx) as f64 + 0.5;
-                4.0 * u_max * x * (nx as f64 - x) / (nx * nx) as f64
-            })
-            .collect(),
+        ux,
+        uy,
     };
     Simulation::new(config).expect("the channel case")
 }
 
-#[test]
-fn the_overlapped_step_gives_the_bits_of_the_sequential_one() {
+/// The plain and the overlapped runs of the channel along `axis` agree bit for bit, and
+/// the disc has crossed the periodic edge.
+fn plain_and_overlapped_agree(axis: usize) {
     let steps = 1200;
-    let mut plain = channel("fused-f64x8/field", 1);
-    let mut overlapped = channel("fused-f64x8-aa/field", 2);
+    let mut plain = channel("fused-f64x8/field", 1, axis);
+    let mut overlapped = channel("fused-f64x8-aa/field", 2, axis);
     let start = plain.body_area_and_centroid(0).unwrap().1;
     plain.run(steps);
     overlapped.run(steps);
@@ -61,12 +87,12 @@ fn the_overlapped_step_gives_the_bits_of_the_sequential_one() {
         assert!(sim.failure().is_none(), "{:?}", sim.failure());
     }
     // Far enough that the windows have moved: the disc's centroid has travelled many
-    // nodes up, across the periodic edge.
+    // nodes along the channel, across the periodic edge.
     let end = plain.body_area_and_centroid(0).unwrap().1;
-    let travelled = (end[1] - start[1]).rem_euclid(120.0);
+    let travelled = (end[axis] - start[axis]).rem_euclid(120.0);
     assert!(
-        travelled > 25.0,
-        "the disc moved only {travelled:.1} nodes in y ({start:?} → {end:?})"
+        start[axis] + travelled > 120.0 && travelled > 25.0,
+        "the disc moved only {travelled:.1} nodes ({start:?} → {end:?})"
     );
     let fields = |sim: &Simulation| [sim.rho().to_vec(), sim.ux().to_vec(), sim.uy().to_vec()];
     assert!(
@@ -85,4 +111,16 @@ fn the_overlapped_step_gives_the_bits_of_the_sequential_one() {
             "body {k}'s d or φ differ between the plain and the overlapped steps"
         );
     }
+}
+
+#[test]
+fn the_overlapped_step_gives_the_bits_of_the_sequential_one_along_y() {
+    plain_and_overlapped_agree(1);
+}
+
+/// Along x the rows split into the columns the force may reach and the rest, and the
+/// periodic fold goes with the rest.
+#[test]
+fn the_overlapped_step_gives_the_bits_of_the_sequential_one_along_x() {
+    plain_and_overlapped_agree(0);
 }
