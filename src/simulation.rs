@@ -448,7 +448,7 @@ impl Simulation {
                     specialisation,
                 } if left >= 2 => {
                     for kind in [InPlaceStep::Stream, InPlaceStep::Local] {
-                        if self.can_overlap() {
+                        if team.members() > 1 && self.can_overlap() {
                             self.overlapped_half(team, width, specialisation, kind)?;
                         } else {
                             self.solid_step(team)?;

@@ -26,7 +26,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 impl Simulation {
     /// Whether [`Simulation::overlapped_half`] can take the step: every body is in a
-    /// window and has no anchor (whose pull would read the density mid-step).
+    /// window and has no anchor (whose pull would read the density mid-step). (A lone
+    /// thread has nothing to overlap, and takes the plain sequence.)
     pub(super) fn can_overlap(&self) -> bool {
         !self.solids.is_empty()
             && self

@@ -41,8 +41,12 @@ pub(crate) fn for_rows_with<const N: usize, U: Send>(
 ) {
     let members = team.members();
     // A few chunks per member: enough to even the members out, few enough that a
-    // job's per-call scratch costs nothing.
-    let chunk = h.div_ceil(4 * members).max(1);
+    // job's per-call scratch costs nothing; one for a lone member.
+    let chunk = if members == 1 {
+        h.max(1)
+    } else {
+        h.div_ceil(4 * members).max(1)
+    };
     let ranges: Vec<Range<usize>> = (0..h)
         .step_by(chunk)
         .map(|r| r..(r + chunk).min(h))
