@@ -1,15 +1,16 @@
 //! The coupled step with the in-place kernel, overlapped with the fluid away from the
 //! bodies.
 //!
-//! The LB update of a grid row holding no window node reads a force that is the driving
-//! force before and after the solid step, and the solid step, once it has read the
-//! fluid's velocity, reads nothing of the lattice (an unanchored body's). So those rows
-//! are handed to the team as background work ([`Team::with_background`]) while the
-//! bodies move and their stress is found: the solid step's serial parts (the band, the
-//! window's bookkeeping) and its uneven shares then keep the other core busy with fluid
-//! instead of idle. The remaining rows are updated once the bodies' force is on the
-//! grid. Each row is computed by the same code whenever it runs, so the results are
-//! bit-identical to the sequential step's.
+//! The LB update of a grid row that no body's force can reach (beyond the band's rows,
+//! widened for one step's motion) takes the driving force, known before the solid step
+//! begins; and the solid step, once it has read the fluid's velocity, reads nothing of
+//! the lattice (an unanchored body's). So those rows are the team's background work
+//! ([`Team::with_background`]) while the leader resets the force, moves the bodies and
+//! puts their force on the grid: the solid step's serial parts (the band, the window's
+//! bookkeeping) then keep the other core busy with fluid instead of idle. The remaining
+//! rows are updated once the force is on the grid. Each row is computed by the same
+//! code whenever it runs, so the results are bit-identical to the plain sequence's
+//! (`tests/overlap.rs`).
 
 use super::{Simulation, relabel, reset_force};
 use crate::boundary::{fill_ghosts_but_periodic_x, fold_after_stream};
