@@ -50,7 +50,8 @@ const MOMENTS: [[[f64; 6]; SIDE]; SIDE] = {
 /// first window's fits by donor pattern.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Scratch {
-    /// `fronts[l − 1]`: the nodes of layer l, in order.
+    /// `fronts[l − 1]`: the nodes of layer l (layer 1 in index order, the others in the
+    /// order found).
     pub fronts: Vec<Vec<usize>>,
     fits: FitCache,
 }
@@ -134,7 +135,7 @@ pub struct Unfittable {
 
 /// Assigns layers 0..=`layers` from `phi` on an `nx × ny` window (row-major) and
 /// extrapolates both components of `d` into layers 1..=`layers`; `fronts[l − 1]` gets the
-/// nodes of layer l, in order.
+/// nodes of layer l.
 pub(crate) fn extrapolate(
     phi: &[f64],
     d: [&mut [f64]; 2],
@@ -163,22 +164,29 @@ pub(crate) fn extrapolate(
         let next = &mut rest[0];
         if current > 1 {
             next.clear();
+            // In the order found, not sorted: a layer's fits, and the band distance
+            // after, read only lower layers, so their order changes no value.
+            let mut visit = |n: usize| {
+                if layer[n] == NO_LAYER {
+                    layer[n] = current;
+                    next.push(n);
+                }
+            };
             for &k in &done[usize::from(current) - 2] {
                 let (i, j) = (k % nx, k / nx);
-                let neighbours = [
-                    (i > 0).then(|| k - 1),
-                    (i + 1 < nx).then(|| k + 1),
-                    (j > 0).then(|| k - nx),
-                    (j + 1 < ny).then(|| k + nx),
-                ];
-                for n in neighbours.into_iter().flatten() {
-                    if layer[n] == NO_LAYER {
-                        layer[n] = current;
-                        next.push(n);
-                    }
+                if i > 0 {
+                    visit(k - 1);
+                }
+                if i + 1 < nx {
+                    visit(k + 1);
+                }
+                if j > 0 {
+                    visit(k - nx);
+                }
+                if j + 1 < ny {
+                    visit(k + nx);
                 }
             }
-            next.sort_unstable();
         }
         // A layer's fits read only lower layers, so writing each as it is found
         // changes none of the others.
