@@ -137,18 +137,6 @@ enum Edge {
 }
 
 impl Edge {
-    /// The ghost nodes of this edge's first halo line, corners included.
-    fn ghosts(self, s: Shape) -> impl Iterator<Item = (isize, isize)> {
-        let (nx, ny) = (s.nx as isize, s.ny as isize);
-        let (fixed, along, n) = match self {
-            Edge::Left => (-1, true, ny),
-            Edge::Right => (nx, true, ny),
-            Edge::Bottom => (-1, false, nx),
-            Edge::Top => (ny, false, nx),
-        };
-        (-1..=n).map(move |t| if along { (fixed, t) } else { (t, fixed) })
-    }
-
     /// Whether population `q` travels from this edge's ghost line into the domain.
     fn enters(self, q: usize) -> bool {
         match self {
@@ -244,20 +232,41 @@ fn copy_periodic_y(pops: &mut [&mut [f64]; Q], s: Shape) {
 /// fluid node the population enters.
 fn bounce_back(pops: &mut [&mut [f64]; Q], rho: &[f64], s: Shape, edge: Edge, speed: f64) {
     let (uwx, uwy) = edge.wall_velocity(speed);
-    for (gi, gj) in edge.ghosts(s) {
-        let ghost = s.idx(gi, gj);
-        for q in (0..Q).filter(|&q| edge.enters(q)) {
-            let (bi, bj) = (gi + CX[q] as isize, gj + CY[q] as isize);
-            if !s.is_interior(bi, bj) {
-                continue;
-            }
-            let b = s.idx(bi, bj);
-            let mut value = pops[OPP[q]][b];
+    let (nx, ny) = (s.nx as isize, s.ny as isize);
+    // Population by population: each writes its own array's ghosts and reads another's
+    // interior, so the order is free; along a row the ghosts and their fluid nodes are
+    // two runs of consecutive memory.
+    for q in (0..Q).filter(|&q| edge.enters(q)) {
+        let (cx, cy) = (CX[q] as isize, CY[q] as isize);
+        let cu = f64::from(CX[q]) * uwx + f64::from(CY[q]) * uwy;
+        let (to, from) = pair_mut(pops, q, OPP[q]);
+        let value = |b: usize| {
+            let mut value = from[b];
             if speed != 0.0 {
-                let cu = f64::from(CX[q]) * uwx + f64::from(CY[q]) * uwy;
                 value += moving_wall_term(q, rho[b], cu);
             }
-            pops[q][ghost] = value;
+            value
+        };
+        match edge {
+            Edge::Bottom | Edge::Top => {
+                // Ghosts (t, gj), t in −1..=nx, entering (t + cx, gj + cy) where that is
+                // inside.
+                let gj = if matches!(edge, Edge::Bottom) { -1 } else { ny };
+                let (first, last) = ((-1).max(-cx), nx.min(nx - 1 - cx));
+                if first > last {
+                    continue;
+                }
+                let (g0, b0) = (s.idx(first, gj), s.idx(first + cx, gj + cy));
+                for k in 0..(last - first + 1) as usize {
+                    to[g0 + k] = value(b0 + k);
+                }
+            }
+            Edge::Left | Edge::Right => {
+                let gi = if matches!(edge, Edge::Left) { -1 } else { nx };
+                for t in (-1).max(-cy)..=ny.min(ny - 1 - cy) {
+                    to[s.idx(gi, t)] = value(s.idx(gi + cx, t + cy));
+                }
+            }
         }
     }
 }
@@ -319,15 +328,29 @@ pub fn fold_after_stream(lattice: &mut Lattice, boundaries: &Boundaries, rows_fo
             }
         }
     }
-    // Left and right columns: links that leave through a side only.
+    // Left and right columns: links that leave through a side only. Each link writes
+    // its own slot and reads one nobody here writes, so they go population by
+    // population, and a wall's as one strided run.
     if !(rows_folded_x && px) {
-        for j in 0..ny {
-            for (i, cx_in) in [(0, 1), (nx - 1, -1)] {
-                for p in (1..Q).filter(|&p| CX[p] as isize == cx_in) {
-                    let sj = j - CY[p] as isize;
-                    if sj >= 0 && sj < ny {
+        for (i, cx_in, edge, side) in [
+            (0, 1, Edge::Left, boundaries.left),
+            (nx - 1, -1, Edge::Right, boundaries.right),
+        ] {
+            for p in (1..Q).filter(|&p| CX[p] as isize == cx_in) {
+                let cy = CY[p] as isize;
+                // The rows whose link comes from a row inside: sj = j − cy in 0..ny.
+                let rows = cy.max(0)..ny + cy.min(0);
+                if px {
+                    for j in rows {
                         fold_link(&mut arrays, &perm, rho, s, boundaries, (i, j), p);
                     }
+                    continue;
+                }
+                let cu = wall_cu(edge, side, p);
+                let (to, from) = pair_mut(&mut arrays, perm[OPP[p]], perm[p]);
+                for j in rows {
+                    let y = s.idx(i, j);
+                    to[y] = from[s.idx(i - cx_in, j - cy)] + moving_wall_term(p, rho[y], cu);
                 }
             }
         }
