@@ -128,6 +128,27 @@ impl Team {
         }
     }
 
+    /// Runs `work(k)` once for every `k` in `0..n`, the leader taking them from 0 up and
+    /// the helpers from `n − 1` down until they meet: the split adapts to who is free
+    /// first, and each member's items stay one block (near those it had the last time).
+    pub(crate) fn run_from_both_ends(&self, n: usize, work: impl Fn(usize) + Sync) {
+        let ends = Mutex::new(0..n);
+        self.run(&|m| {
+            loop {
+                let k = {
+                    let mut ends = ends.lock().expect("items are taken whole");
+                    if m == 0 {
+                        ends.next()
+                    } else {
+                        ends.next_back()
+                    }
+                };
+                let Some(k) = k else { break };
+                work(k);
+            }
+        });
+    }
+
     /// Waits until `ready`, taking units of background work meanwhile.
     fn wait_doing_background(&self, mut ready: impl FnMut() -> bool) {
         let mut exhausted = None;

@@ -138,33 +138,19 @@ impl Simulation {
         let mut pending: Vec<usize> = (0..shape.ny).filter(|&j| busy[j]).collect();
         pending.extend_from_slice(&free[done..]);
         pending.sort_unstable();
-        // The leader takes rows from the bottom, the helpers from the top, until they
-        // meet: the split adapts to who finished the solid step first, and a member's
-        // rows stay near those it had the step before (and in its cache).
-        let ends = Mutex::new(0..pending.len());
+        // From both ends: the leader's rows from the bottom, the helpers' from the top.
         let (fx, fy, labels) = (&*fx, &*fy, &*labels);
         timed(Phase::RemainingRows, || {
-            team.run(&|m| {
-                loop {
-                    let k = {
-                        let mut ends = ends.lock().expect("rows are taken whole");
-                        if m == 0 {
-                            ends.next()
-                        } else {
-                            ends.next_back()
-                        }
-                    };
-                    let Some(k) = k else { break };
-                    let j = pending[k];
-                    // A free row's force is the driving force at every node.
-                    let force = if busy[j] {
-                        RowForce::Grid([fx, fy])
-                    } else {
-                        RowForce::Known(driving)
-                    };
-                    if let Some(row) = take(j) {
-                        plan.update(row, shape, coefficients, force, labels);
-                    }
+            team.run_from_both_ends(pending.len(), |k| {
+                let j = pending[k];
+                // A free row's force is the driving force at every node.
+                let force = if busy[j] {
+                    RowForce::Grid([fx, fy])
+                } else {
+                    RowForce::Known(driving)
+                };
+                if let Some(row) = take(j) {
+                    plan.update(row, shape, coefficients, force, labels);
                 }
             })
         });

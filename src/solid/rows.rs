@@ -71,22 +71,10 @@ pub(crate) fn for_rows_with<const N: usize, U: Send>(
             Mutex::new(v.try_into().ok().map(|v| (v, mine)))
         })
         .collect();
-    let ends = Mutex::new(0..ranges.len());
-    team.run(&|m| {
-        loop {
-            let c = {
-                let mut ends = ends.lock().expect("chunks are taken whole");
-                if m == 0 {
-                    ends.next()
-                } else {
-                    ends.next_back()
-                }
-            };
-            let Some(c) = c else { break };
-            let mine = parts[c].lock().expect("a chunk is taken once").take();
-            if let Some((mine, extra)) = mine {
-                job(ranges[c].clone(), mine, extra);
-            }
+    team.run_from_both_ends(ranges.len(), |c| {
+        let mine = parts[c].lock().expect("a chunk is taken once").take();
+        if let Some((mine, extra)) = mine {
+            job(ranges[c].clone(), mine, extra);
         }
     });
 }
