@@ -9,9 +9,10 @@
 //! transfers instead of system calls.
 //!
 //! A team can also be given background work ([`Team::with_background`]): small units
-//! that the helpers take while they would otherwise wait for the leader's next job. The coupled step gives it the fluid rows away from every body, whose LB
-//! update does not depend on the solid step, so that the solid's serial parts no longer
-//! leave a core idle.
+//! that the helpers take while they would otherwise wait for the leader's next job.
+//! The coupled step gives it the fluid rows away from every body, whose LB update does
+//! not depend on the solid step, so that the solid's serial parts no longer leave a
+//! core idle.
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
