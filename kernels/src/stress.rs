@@ -55,8 +55,62 @@ pub fn smoothed_heaviside(phi: f64, w: f64) -> f64 {
         0.0
     } else {
         let r = phi / w;
-        0.5 * (1.0 - r - (std::f64::consts::PI * r).sin() / std::f64::consts::PI)
+        0.5 * (1.0 - r - sin_pi(r) / std::f64::consts::PI)
     }
+}
+
+/// sin(π r) for |r| < 1. A face pass evaluates it at every face near the interface,
+/// where libm's `sin` (with its general argument reduction) cost ~5 % of a `sheet`
+/// step. Here the reduction is exact: sin is odd, sin(π a) = sin(π (1 − a)) (the
+/// smaller of a and 1 − a is taken), and
+/// sin(π t) = cos(π (½ − t)), each difference exact by Sterbenz's lemma, down to an
+/// argument within π/4, where FreeBSD's `__kernel_sin` and `__kernel_cos` polynomials
+/// are within 1 ulp (`sin_pi_agrees_with_libm` checks it).
+#[inline]
+fn sin_pi(r: f64) -> f64 {
+    use std::f64::consts::PI;
+    let a = r.abs();
+    // Both candidates, then a select: the faces near an interface take either side at
+    // random, which a branch would mispredict.
+    let t = a.min(1.0 - a);
+    let (near_zero, near_half) = (kernel_sin(PI * t), kernel_cos(PI * (0.5 - t)));
+    let s = if t <= 0.25 { near_zero } else { near_half };
+    s.copysign(r)
+}
+
+/// sin x for |x| ≤ π/4 (FreeBSD msun `k_sin.c`, with no tail).
+#[inline]
+fn kernel_sin(x: f64) -> f64 {
+    const S: [f64; 6] = [
+        -1.666_666_666_666_663_243_48e-1,
+        8.333_333_333_322_489_461_24e-3,
+        -1.984_126_982_985_794_931_34e-4,
+        2.755_731_370_707_006_767_89e-6,
+        -2.505_076_025_340_686_341_95e-8,
+        1.589_690_995_211_550_102_21e-10,
+    ];
+    let z = x * x;
+    let r = S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])));
+    x + z * x * (S[0] + z * r)
+}
+
+/// cos x for |x| ≤ π/4 (FreeBSD msun `k_cos.c`, with no tail).
+#[inline]
+fn kernel_cos(x: f64) -> f64 {
+    const C: [f64; 6] = [
+        4.166_666_666_666_660_190_37e-2,
+        -1.388_888_888_887_410_957_49e-3,
+        2.480_158_728_947_672_941_78e-5,
+        -2.755_731_435_139_066_330_35e-7,
+        2.087_572_321_298_174_827_90e-9,
+        -1.135_964_755_778_819_482_65e-11,
+    ];
+    let z = x * x;
+    let w = z * z;
+    let r = z * (C[0] + z * (C[1] + z * C[2])) + w * w * (C[3] + z * (C[4] + z * C[5]));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    w + (((1.0 - w) - hz) + z * r)
 }
 
 /// The stress of one face, plainly written: the reference.
@@ -281,6 +335,23 @@ mod tests {
                 (smoothed_heaviside(end + eps, w) - smoothed_heaviside(end - eps, w)) / (2.0 * eps);
             assert!(slope.abs() < 1e-5, "slope {slope} at {end}");
         }
+    }
+
+    #[test]
+    fn sin_pi_agrees_with_libm() {
+        // Against libm's sin of the rounded π r: within 2 ulps of 1, since near r = ±1
+        // libm's own argument carries the rounding of π r (sin_pi reduces exactly).
+        let mut worst = 0.0f64;
+        for k in -100_000..=100_000 {
+            let r = k as f64 / 100_001.0;
+            let (ours, libm) = (sin_pi(r), (std::f64::consts::PI * r).sin());
+            worst = worst.max((ours - libm).abs());
+            assert_eq!(ours.is_sign_negative(), r.is_sign_negative(), "sign at {r}");
+        }
+        println!("sin_pi: worst |difference from libm| {worst:.2e}");
+        assert!(worst <= 2.0 * f64::EPSILON, "{worst:e}");
+        assert_eq!(sin_pi(0.5), 1.0);
+        assert_eq!(sin_pi(0.0), 0.0);
     }
 
     #[test]
