@@ -206,18 +206,47 @@ impl View<'_> {
     }
 }
 
-/// The rate r = ū − (ū·∇) d of row `b` into `rx`, `ry` (0 where there is no d). At the
-/// nodes that take the masked path, `usable` is either found and stored (`Find`) or
-/// taken from the first stage (`Known`): the layers and ū are the same for both.
+/// The highest layer the second Heun stage advects. Only nodes next to the body can
+/// turn solid in one step (the interface moves far less than a node per step), and the
+/// band's d and φ beyond the solid are replaced by the extrapolation and the band
+/// distance that follow, so nothing reads an advected value farther out. Nodes two or
+/// more layers out are not relabelled either: one whose extrapolated d maps back into
+/// the reference shape is a fold of the band's linear extension, not material, and left
+/// solid it would seed a fragment with too few donors to fit its neighbours (measured:
+/// `two-rotors` stopped at step 5 183 that way).
+pub(crate) const LAST_ADVECTED_LAYER: u8 = 1;
+
+/// The highest layer the first stage advects: the second stage's ENO2 stencils reach
+/// two nodes beyond [`LAST_ADVECTED_LAYER`].
+pub(crate) const LAST_PREDICTED_LAYER: u8 = LAST_ADVECTED_LAYER + 2;
+
+/// The columns of `span` from a row's first node of a layer up to `last` to its last
+/// one (empty where there is none); `layer` is the row's.
+fn reach_span(layer: &[u8], span: std::ops::Range<usize>, last: u8) -> std::ops::Range<usize> {
+    let row = &layer[span.clone()];
+    match (
+        row.iter().position(|&l| l <= last),
+        row.iter().rposition(|&l| l <= last),
+    ) {
+        (Some(first), Some(end)) => span.start + first..span.start + end + 1,
+        _ => span.start..span.start,
+    }
+}
+
+/// The rate r = ū − (ū·∇) d of row `b` into `rx`, `ry` at its nodes of layers up to
+/// `last` (0 at the others but for nodes between two of them, which may take their
+/// rate). At the nodes that take the masked path, `usable` is either found and stored
+/// (`Find`) or taken from the first stage (`Known`): the layers and ū are the same for
+/// both.
 fn rate_row(
     view: &View,
     ubar: [&[f64]; 2],
-    (b, span): (usize, std::ops::Range<usize>),
+    (b, span, last): (usize, std::ops::Range<usize>, u8),
     [rx, ry]: [&mut [f64]; 2],
     mut usable: Usable,
 ) {
     let (w, h) = (view.w, view.h);
-    // Beyond the row's span no node has d.
+    let span = reach_span(&view.layer[b * w..(b + 1) * w], span, last);
     for r in [&mut *rx, &mut *ry] {
         r[..span.start].fill(0.0);
         r[span.end..].fill(0.0);
@@ -242,7 +271,7 @@ fn rate_row(
     }
     for a in span {
         let k = b * w + a;
-        if view.layer[k] == NO_LAYER {
+        if view.layer[k] > last {
             (rx[a], ry[a]) = (0.0, 0.0);
         } else if view.flags[k] & FULL == 0 {
             let (u, v) = (ubar[0][k], ubar[1][k]);
@@ -264,9 +293,11 @@ enum Usable<'a> {
     Known(&'a [u16]),
 }
 
-/// Heun's first stage (SPEC §4 step 2): r₁ = ū − (ū·∇) d at every node that has d (0
-/// elsewhere) and d* = d + r₁, by rows on the team; `usable` keeps the masked nodes'
+/// Heun's first stage (SPEC §4 step 2): r₁ = ū − (ū·∇) d at the nodes of layers up to
+/// `last` ([`LAST_PREDICTED_LAYER`] in a step: those the second stage reads; 0 at most
+/// others) and d* = d + r₁, by rows on the team; `usable` keeps the masked nodes'
 /// stencils for the second stage. `spans` are the rows' [`row_spans`].
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn first_stage(
     team: &Team,
     view: View,
@@ -275,6 +306,7 @@ pub(crate) fn first_stage(
     [r1x, r1y]: [&mut [f64]; 2],
     [sx, sy]: [&mut [f64]; 2],
     usable: &mut [u16],
+    last: u8,
 ) {
     let w = view.w;
     for_rows_with(
@@ -290,7 +322,7 @@ pub(crate) fn first_stage(
                 rate_row(
                     &view,
                     ubar,
-                    (b, spans[b].clone()),
+                    (b, spans[b].clone(), last),
                     [rx, ry],
                     Usable::Find(&mut usable[row.clone()]),
                 );
@@ -308,9 +340,10 @@ pub(crate) fn first_stage(
     );
 }
 
-/// Heun's second stage: r₂ from d* (`view`), then d += ½ (r₁ + r₂) and, at every node
-/// with d, φ = `relabel(a, b, d, layer)`, by rows on the team (φ needs only its node's
-/// d, so each member relabels its rows as it leaves them).
+/// Heun's second stage: r₂ from d* (`view`), then d += ½ (r₁ + r₂) and φ =
+/// `relabel(a, b, d)` at the nodes of layers up to `last` ([`LAST_ADVECTED_LAYER`] in a
+/// step; the others keep their d and φ), by rows on the team (φ needs only its node's d, so each member
+/// relabels its rows as it leaves them).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn second_stage(
     team: &Team,
@@ -320,7 +353,8 @@ pub(crate) fn second_stage(
     r1: [&[f64]; 2],
     [d_x, d_y, phi]: [&mut [f64]; 3],
     usable: &[u16],
-    relabel: impl Fn(usize, usize, [f64; 2], u8) -> f64 + Sync,
+    relabel: impl Fn(usize, usize, [f64; 2]) -> f64 + Sync,
+    last: u8,
 ) {
     let w = view.w;
     for_rows(team, w, view.h, [d_x, d_y, phi], |rows, [dx, dy, phi]| {
@@ -331,23 +365,30 @@ pub(crate) fn second_stage(
             rate_row(
                 &view,
                 ubar,
-                (b, spans[b].clone()),
+                (b, spans[b].clone(), last),
                 [r2x, r2y],
                 Usable::Known(&usable[row.clone()]),
             );
             let local = (b - rows.start) * w..(b - rows.start + 1) * w;
+            let layers = &view.layer[row.clone()];
             for (c, d) in [&mut dx[local.clone()], &mut dy[local.clone()]]
                 .into_iter()
                 .enumerate()
             {
-                for ((d, &r1), &r2) in d.iter_mut().zip(&r1[c][row.clone()]).zip(&r2[c]) {
-                    *d += 0.5 * (r1 + r2);
+                for (((d, &r1), &r2), &l) in d
+                    .iter_mut()
+                    .zip(&r1[c][row.clone()])
+                    .zip(&r2[c])
+                    .zip(layers)
+                {
+                    let step = 0.5 * (r1 + r2);
+                    *d += if l <= last { step } else { 0.0 };
                 }
             }
-            for a in spans[b].clone() {
-                let (k, l) = (local.start + a, view.layer[row.start + a]);
-                if l != NO_LAYER {
-                    phi[k] = relabel(a, b, [dx[k], dy[k]], l);
+            for a in reach_span(layers, spans[b].clone(), last) {
+                let (k, l) = (local.start + a, layers[a]);
+                if l <= last {
+                    phi[k] = relabel(a, b, [dx[k], dy[k]]);
                 }
             }
         }
@@ -693,6 +734,7 @@ mod tests {
             [&mut rx, &mut ry],
             stars,
             &mut vec![0; n],
+            LAST_PREDICTED_LAYER,
         );
         rx[3 * w + a]
     }
@@ -921,5 +963,124 @@ mod tests {
                 assert_eq!(lanes.to_bits(), masked.to_bits(), "node {a}");
             }
         }
+    }
+
+    /// Both Heun stages on a disc with its band, advecting layers up to `predicted` in
+    /// the first and `advected` in the second: the layers, d and φ after.
+    fn heun_on_a_disc(predicted: u8, advected: u8) -> (Vec<u8>, [Vec<f64>; 2], Vec<f64>) {
+        let n = 32;
+        let c = 15.7;
+        let phi: Vec<f64> = (0..n * n)
+            .map(|k| ((k % n) as f64 - c).hypot((k / n) as f64 - c) - 8.3)
+            .collect();
+        let curved = |x: f64, y: f64| {
+            [
+                0.3 * (0.2 * x).sin() + 0.004 * y * y,
+                0.2 * (0.15 * y).cos() - 0.003 * x * y,
+            ]
+        };
+        let mut d = [vec![0.0; n * n], vec![0.0; n * n]];
+        for k in 0..n * n {
+            if phi[k] < 0.0 {
+                [d[0][k], d[1][k]] = curved((k % n) as f64, (k / n) as f64);
+            }
+        }
+        let mut layer = vec![0; n * n];
+        let [dx, dy] = &mut d;
+        super::super::band::extrapolate(
+            &phi,
+            [dx, dy],
+            &mut layer,
+            (n, n),
+            5,
+            &mut Default::default(),
+        )
+        .expect("a disc's band fits");
+        let mut flags = Vec::new();
+        stencil_flags(&layer, (n, n), &mut flags);
+        let mut spans = Vec::new();
+        row_spans(&layer, n, &mut spans);
+        // A swirl, so that both signs of both components occur.
+        let ubar: [Vec<f64>; 2] = [
+            (0..n * n).map(|k| 0.01 * ((k / n) as f64 - c)).collect(),
+            (0..n * n).map(|k| -0.012 * ((k % n) as f64 - c)).collect(),
+        ];
+        let ubar = [&ubar[0][..], &ubar[1][..]];
+        let team = Team::new(1);
+        let (mut r1, mut star) = (
+            [vec![0.0; n * n], vec![0.0; n * n]],
+            [vec![0.0; n * n], vec![0.0; n * n]],
+        );
+        let mut usable = vec![0; n * n];
+        let before = d.clone();
+        {
+            let v = View {
+                w: n,
+                h: n,
+                d: [&before[0], &before[1]],
+                layer: &layer,
+                flags: &flags,
+            };
+            let [r1x, r1y] = &mut r1;
+            let [sx, sy] = &mut star;
+            first_stage(
+                &team,
+                v,
+                &spans,
+                ubar,
+                [r1x, r1y],
+                [sx, sy],
+                &mut usable,
+                predicted,
+            );
+        }
+        let mut phi_after = phi.clone();
+        let v = View {
+            w: n,
+            h: n,
+            d: [&star[0], &star[1]],
+            layer: &layer,
+            flags: &flags,
+        };
+        let [dx, dy] = &mut d;
+        second_stage(
+            &team,
+            v,
+            &spans,
+            ubar,
+            [&r1[0], &r1[1]],
+            [dx, dy, &mut phi_after],
+            &usable,
+            |a, b, d| d[0] - 0.7 * d[1] + 0.01 * (a + 2 * b) as f64,
+            advected,
+        );
+        (layer, d, phi_after)
+    }
+
+    #[test]
+    fn advecting_only_the_layers_read_after_changes_none_of_their_values() {
+        let all = NO_LAYER - 1;
+        let (layer, d_all, phi_all) = heun_on_a_disc(all, all);
+        let (_, d, phi) = heun_on_a_disc(LAST_PREDICTED_LAYER, LAST_ADVECTED_LAYER);
+        let (_, d_short, _) = heun_on_a_disc(LAST_PREDICTED_LAYER - 1, LAST_ADVECTED_LAYER);
+        let mut read = 0;
+        let mut short_differs = false;
+        for k in 0..layer.len() {
+            if layer[k] > LAST_ADVECTED_LAYER {
+                continue;
+            }
+            read += 1;
+            for c in 0..2 {
+                assert_eq!(d[c][k].to_bits(), d_all[c][k].to_bits(), "node {k}");
+                short_differs |= d_short[c][k] != d_all[c][k];
+            }
+            assert_eq!(phi[k].to_bits(), phi_all[k].to_bits(), "node {k}");
+        }
+        assert!(read > 250, "{read} nodes of layers 0–1");
+        // The first stage's reach is what the second stage reads: one layer less shows.
+        assert!(
+            short_differs,
+            "the second stage reads no predicted layer-3 node"
+        );
     }
 }

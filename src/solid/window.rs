@@ -12,7 +12,8 @@
 use super::band::{self, NO_LAYER};
 use super::coupling::FILTER;
 use super::passes::{
-    FaceInputs, View, divergence, face_stress, first_stage, row_spans, second_stage, stencil_flags,
+    FaceInputs, LAST_ADVECTED_LAYER, LAST_PREDICTED_LAYER, View, divergence, face_stress,
+    first_stage, row_spans, second_stage, stencil_flags,
 };
 use super::phases::{Phase, timed};
 use super::rows::for_rows;
@@ -103,20 +104,6 @@ impl LevelSet<'_> {
         let xi: [f64; 2] =
             std::array::from_fn(|axis| self.pinned[axis].unwrap_or(x[axis] - d[axis]));
         self.distance.signed_distance(xi)
-    }
-}
-
-/// φ of a node of layer `l` (not `NO_LAYER`) whose φ₀(x − d) is `phi`, as the advection
-/// leaves it. The interface moves far less than a node per step, so only nodes next to
-/// the body (layer 1) can become solid in one step. A node two or more layers out whose
-/// extrapolated d maps back into the reference shape is a fold of the band's linear
-/// extension, not material: left solid, it seeds a fragment with too few donors to fit
-/// its neighbours (measured: `two-rotors` stopped at step 5 183 that way).
-fn keep_far_band_fluid(l: u8, phi: f64) -> f64 {
-    if l >= 2 && phi < 0.0 {
-        f64::MIN_POSITIVE
-    } else {
-        phi
     }
 }
 
@@ -424,8 +411,9 @@ impl WindowedBody {
         Ok(())
     }
 
-    /// Steps 1–4: the filtered mid-step velocity, Heun + ENO2 advection of d on every
-    /// node that has d, relabelling, the band; then the window follows the body.
+    /// Steps 1–4: the filtered mid-step velocity, Heun + ENO2 advection of d wherever
+    /// the rest of the step reads it (the solid and the band's first layer), relabelling,
+    /// the band; then the window follows the body.
     pub fn advect(&mut self, domain: &Domain, u: [&[f64]; 2], team: &Team) -> Result<()> {
         self.gather_velocity(domain, u, team);
         self.move_body(domain, team)
@@ -478,7 +466,16 @@ impl WindowedBody {
             let view = view((w, h), &self.d, layer, flags);
             let usable = &mut work.usable;
             timed(Phase::FirstStage, || {
-                first_stage(team, view, spans, ubar, [r1x, r1y], [sx, sy], usable)
+                first_stage(
+                    team,
+                    view,
+                    spans,
+                    ubar,
+                    [r1x, r1y],
+                    [sx, sy],
+                    usable,
+                    LAST_PREDICTED_LAYER,
+                )
             });
         }
         let r1 = [work.r1[0].as_slice(), work.r1[1].as_slice()];
@@ -491,7 +488,6 @@ impl WindowedBody {
         let phi = &mut self.phi;
         let view = view((w, h), &work.star, layer, flags);
         timed(Phase::SecondStage, || {
-            // Nodes beyond the band have rate 0, so their d (0) is unchanged.
             second_stage(
                 team,
                 view,
@@ -500,7 +496,8 @@ impl WindowedBody {
                 r1,
                 [dx, dy, phi],
                 &work.usable,
-                |a, b, d, l| keep_far_band_fluid(l, level.at(a, b, d)),
+                |a, b, d| level.at(a, b, d),
+                LAST_ADVECTED_LAYER,
             )
         });
         self.refresh_images();
