@@ -56,16 +56,21 @@ pub(crate) struct Scratch {
     fits: FitCache,
 }
 
-/// The third row of the inverse normal matrix of the first window (r = 2), by which of
-/// its 25 nodes are donors: the matrix depends on nothing else, and a band meets the same
-/// few hundred patterns step after step, so each is inverted (and its condition checked)
-/// once. Direct-mapped: a pattern that collides is inverted again, with the same result.
+/// The first window's (r = 2) fit as weights on its 25 nodes' d, by which of them are
+/// donors: C = Σ c_t d_t with c_t = (third row of the inverse normal matrix) ·
+/// w_t (Δi, Δj, 1). The matrix depends on nothing but the pattern, and a band meets the
+/// same few hundred patterns step after step, so each is inverted (and its condition
+/// checked) once, and a fit costs two dot products over its donors. Direct-mapped: a
+/// pattern that collides is inverted again, with the same result.
 #[derive(Clone, Debug)]
 struct FitCache {
-    /// (pattern, row) per slot; `EMPTY` marks a free slot, `None` a pattern the first
+    /// (pattern, weights) per slot; `EMPTY` marks a free slot, `None` a pattern the first
     /// window cannot fit (too few donors, or ill-conditioned).
-    slots: Vec<(u32, Option<[f64; 3]>)>,
+    slots: Vec<(u32, Option<[f64; WINDOW_NODES]>)>,
 }
+
+/// The nodes of the first window.
+const WINDOW_NODES: usize = (2 * FIRST_RADIUS as usize + 1) * (2 * FIRST_RADIUS as usize + 1);
 
 const FIT_CACHE_SLOTS: usize = 1 << 12;
 const EMPTY: u32 = u32::MAX;
@@ -79,47 +84,53 @@ impl Default for FitCache {
 }
 
 impl FitCache {
-    fn row(&mut self, pattern: u32) -> Option<[f64; 3]> {
+    fn weights(&mut self, pattern: u32) -> Option<&[f64; WINDOW_NODES]> {
         if self.slots.is_empty() {
             self.slots = vec![(EMPTY, None); FIT_CACHE_SLOTS];
         }
         // Fibonacci hashing: the patterns differ in a few neighbouring bits.
         let slot = (pattern.wrapping_mul(0x9E37_79B9) >> 20) as usize;
-        let (key, row) = &mut self.slots[slot];
+        let (key, weights) = &mut self.slots[slot];
         if *key != pattern {
             *key = pattern;
-            *row = first_window_row(pattern);
+            *weights = first_window_weights(pattern);
         }
-        *row
+        weights.as_ref()
     }
 }
 
-/// The third row of the inverse of the first window's normal matrix for a donor
-/// `pattern` (bit 5 (Δj + 2) + (Δi + 2)), summed in the general loop's order, or `None`
-/// where that window cannot fit.
-fn first_window_row(pattern: u32) -> Option<[f64; 3]> {
+/// The weights of the first window's fit for a donor `pattern` (bit 5 (Δj + 2) +
+/// (Δi + 2)), its normal matrix summed in the general loop's order, or `None` where that
+/// window cannot fit.
+fn first_window_weights(pattern: u32) -> Option<[f64; WINDOW_NODES]> {
     let r = FIRST_RADIUS as usize;
-    let mut sums = [0.0; 6];
-    let mut donors = 0;
-    for b in 0..2 * r + 1 {
-        let moments = &MOMENTS[b + LAST_RADIUS as usize - r];
-        for a in 0..2 * r + 1 {
-            if pattern & (1 << (b * (2 * r + 1) + a)) == 0 {
-                continue;
-            }
-            donors += 1;
-            for (t, v) in sums.iter_mut().zip(&moments[a + LAST_RADIUS as usize - r]) {
-                *t += v;
-            }
-        }
-    }
-    if donors < MIN_DONORS {
+    let side = 2 * r + 1;
+    let moments = |t: usize| {
+        &MOMENTS[t / side + LAST_RADIUS as usize - r][t % side + LAST_RADIUS as usize - r]
+    };
+    let donors = (0..WINDOW_NODES).filter(|&t| pattern & (1 << t) != 0);
+    if donors.clone().count() < MIN_DONORS {
         return None;
+    }
+    let mut sums = [0.0; 6];
+    for t in donors.clone() {
+        for (s, v) in sums.iter_mut().zip(moments(t)) {
+            *s += v;
+        }
     }
     let [w, wi, wj, wii, wij, wjj] = sums;
     let m = [[wii, wij, wi], [wij, wjj, wj], [wi, wj, w]];
     let inv = inverse(&m)?;
-    (1.0 / (norm1(&m) * norm1(&inv)) >= MIN_RCOND).then_some(inv[2])
+    if 1.0 / (norm1(&m) * norm1(&inv)) < MIN_RCOND {
+        return None;
+    }
+    let row = inv[2];
+    let mut weights = [0.0; WINDOW_NODES];
+    for t in donors {
+        let m = moments(t);
+        weights[t] = row[0] * m[1] + row[1] * m[2] + row[2] * m[0];
+    }
+    Some(weights)
 }
 
 /// A band node that no window up to the largest radius could fit.
@@ -317,7 +328,7 @@ fn growing_fit(
 }
 
 /// [`fit`] in the first window, for a node whose window lies inside the array, with
-/// the inverse from `cache`: the same operations in the same order as the general loop.
+/// the weights from `cache`: the general loop's fit to round-off.
 fn first_window_fit(
     layer: &[u8],
     d: [&[f64]; 2],
@@ -331,33 +342,27 @@ fn first_window_fit(
     if i < r || j < r || i + r >= nx || (j + r + 1) * nx > layer.len() {
         return None;
     }
+    let corner = (j - r) * nx + i - r;
     let mut pattern = 0u32;
     for b in 0..side {
-        let start = (j + b - r) * nx + i - r;
+        let start = corner + b * nx;
         for (a, &l) in layer[start..start + side].iter().enumerate() {
             pattern |= u32::from(l < current) << (b * side + a);
         }
     }
-    let row = cache.row(pattern)?;
-    let mut rhs = [[0.0; 3]; 2];
-    for b in 0..side {
-        let moments = &MOMENTS[b + LAST_RADIUS as usize - r];
-        let start = (j + b - r) * nx + i - r;
-        for a in 0..side {
-            if pattern & (1 << (b * side + a)) == 0 {
-                continue;
-            }
-            let m = &moments[a + LAST_RADIUS as usize - r];
-            for c in 0..2 {
-                let v = d[c][start + a];
-                rhs[c][0] += m[1] * v;
-                rhs[c][1] += m[2] * v;
-                rhs[c][2] += m[0] * v;
-            }
+    let weights = cache.weights(pattern)?;
+    // Over the donors only, by their bits: the others' d may be anything, even NaN.
+    let mut value = [0.0; 2];
+    let mut rest = pattern;
+    while rest != 0 {
+        let t = rest.trailing_zeros() as usize;
+        rest &= rest - 1;
+        let s = corner + (t / side) * nx + t % side;
+        for (v, d) in value.iter_mut().zip(d) {
+            *v += weights[t] * d[s];
         }
     }
-    let c = |rhs: [f64; 3]| row[0] * rhs[0] + row[1] * rhs[1] + row[2] * rhs[2];
-    Some([c(rhs[0]), c(rhs[1])])
+    Some(value)
 }
 
 fn norm1(m: &[[f64; 3]; 3]) -> f64 {
@@ -495,7 +500,7 @@ mod tests {
     }
 
     #[test]
-    fn the_cached_first_window_repeats_the_summed_fit_bit_for_bit() {
+    fn the_cached_first_window_repeats_the_summed_fit_to_round_off() {
         // Random donor patterns around each node, sparse enough that some cannot be
         // fitted in the first window; thousands of patterns, so that some collide in the
         // cache's slots.
@@ -510,7 +515,7 @@ mod tests {
         let mut cache = FitCache {
             slots: vec![(EMPTY, None); FIT_CACHE_SLOTS],
         };
-        let (mut cached, mut grown) = (0, 0);
+        let (mut cached, mut grown, mut worst) = (0, 0, 0.0f64);
         for _ in 0..200 {
             let layer: Vec<u8> = (0..n * n)
                 .map(|_| if random() % 6 == 0 { 0 } else { current })
@@ -526,7 +531,26 @@ mod tests {
                 match first_window_fit(&layer, d, n, (i, j), current, &mut cache) {
                     Some(value) => {
                         let summed = summed.expect("the first window fits it");
-                        assert_eq!(value.map(f64::to_bits), summed.map(f64::to_bits));
+                        // Both sum over the donors in different orders, the summed fit
+                        // through the normal equations' sums: apart by a few ulps of the
+                        // largest donor's |d| times Σ |weight|.
+                        let corner = (j - 2) * n + i - 2;
+                        let pattern = (0..25)
+                            .filter(|t| layer[corner + (t / 5) * n + t % 5] < current)
+                            .fold(0u32, |p, t| p | (1 << t));
+                        let weights = first_window_weights(pattern).expect("it fits");
+                        for (c, (v, s)) in value.iter().zip(summed).enumerate() {
+                            let (largest, total) = (0..25)
+                                .filter(|t| pattern & (1 << t) != 0)
+                                .fold((0.0f64, 0.0), |(m, w), t| {
+                                    let v = d[c][corner + (t / 5) * n + t % 5];
+                                    (m.max(v.abs()), w + weights[t].abs())
+                                });
+                            let scale = largest * total;
+                            let ulps = (v - s).abs() / (f64::EPSILON * scale);
+                            worst = worst.max(ulps);
+                            assert!(ulps < 32.0, "{v} vs {s}: {ulps} ulps of {scale}");
+                        }
                         cached += 1;
                     }
                     None => grown += 1,
@@ -536,6 +560,9 @@ mod tests {
         assert!(
             cached > 1000 && grown > 100,
             "{cached} cached, {grown} grown"
+        );
+        println!(
+            "the cached fit within {worst:.1} ulps of the summed one (scale: max |d| Σ |weight|)"
         );
     }
 
