@@ -47,19 +47,16 @@ pub const BLUR_HALF_WIDTH: f64 = 1.5;
 /// The smoothed Heaviside weighting a face's stress by how solid it is: 1 for φ ≤ −w,
 /// 0 for φ ≥ w, and `½(1 − φ/w − sin(πφ/w)/π)` between, which joins both ends with a
 /// continuous slope.
+///
+/// Without branches, so that a loop over a row's faces vectorises: φ/w clamped to
+/// [−1, 1] gives exactly 1 and 0 at the ends (sin_pi(±1) = ±0).
 #[inline]
 pub fn smoothed_heaviside(phi: f64, w: f64) -> f64 {
-    if phi <= -w {
-        1.0
-    } else if phi >= w {
-        0.0
-    } else {
-        let r = phi / w;
-        0.5 * (1.0 - r - sin_pi(r) / std::f64::consts::PI)
-    }
+    let r = (phi / w).clamp(-1.0, 1.0);
+    0.5 * (1.0 - r - sin_pi(r) / std::f64::consts::PI)
 }
 
-/// sin(π r) for |r| < 1. A face pass evaluates it at every face near the interface,
+/// sin(π r) for |r| ≤ 1. A face pass evaluates it at every face near the interface,
 /// where libm's `sin` (with its general argument reduction) cost ~5 % of a `sheet`
 /// step. Here the reduction is exact: sin is odd, sin(π a) = sin(π (1 − a)) (the
 /// smaller of a and 1 − a is taken), and
@@ -317,6 +314,11 @@ mod tests {
         assert_eq!(smoothed_heaviside(-w, w), 1.0);
         assert_eq!(smoothed_heaviside(w, w), 0.0);
         assert_eq!(smoothed_heaviside(0.0, w), 0.5);
+        // Exactly 1 and +0 beyond the ends, as far as φ = ±∞ (beyond the band).
+        for far in [1.0 + 1e-16, 3.0, f64::INFINITY] {
+            assert_eq!(smoothed_heaviside(-far * w, w).to_bits(), 1.0f64.to_bits());
+            assert_eq!(smoothed_heaviside(far * w, w).to_bits(), 0.0f64.to_bits());
+        }
         let mut previous = 1.0;
         for k in -200..=200 {
             let phi = 2.0 * w * k as f64 / 200.0;

@@ -396,12 +396,13 @@ pub(crate) fn second_stage(
 }
 
 /// What the face pass needs besides the window's d.
-pub(crate) struct FaceInputs<'a, S: Fn(isize, isize) -> bool + Sync> {
+pub(crate) struct FaceInputs<'a> {
     pub phi: &'a [f64],
     pub blur: f64,
     pub material: Material,
-    /// Faces stored at these nodes are not needed (images of a spanned axis).
-    pub skip: S,
+    /// The columns and rows of the faces needed; the others are images of a spanned
+    /// axis (SPAN_IMAGES in `window.rs`) and get no stress.
+    pub kept: [std::ops::Range<usize>; 2],
     /// Which of the window's edges (left, right, bottom, top) lie on a domain wall.
     pub walls: [bool; 4],
     /// Per row, the columns from its first node with d to its last ([`row_spans`]):
@@ -427,10 +428,10 @@ pub(crate) fn row_spans(layer: &[u8], w: usize, spans: &mut Vec<std::ops::Range<
 /// Hσ at the x-faces (a − ½, b) and y-faces (a, b − ½), stored at (a, b), at every face
 /// whose nodes both have d and whose H is positive; `Err((a, b))` names a node whose
 /// face carries stress but whose stencil leaves the band.
-pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
+pub(crate) fn face_stress(
     team: &Team,
     view: View,
-    inputs: &FaceInputs<S>,
+    inputs: &FaceInputs,
     sx: [&mut [f64]; 3],
     sy: [&mut [f64]; 3],
 ) -> Result<(), (isize, isize)> {
@@ -441,11 +442,11 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
     for_rows(team, w, h, [a0, a1, a2, b0, b1, b2], |rows, parts| {
         let [x0, x1, x2, y0, y1, y2] = parts;
         let mut outs = [[x0, x1, x2], [y0, y1, y2]];
-        // Per row, the faces that carry stress: their H, and whether their node's whole
-        // 3 × 3 block has d (then their ∇d comes straight from the arrays, as one run
-        // over the row); the others, at the band's edge, listed with their ∇d.
+        // Per row, every face's H, and whether its node's whole 3 × 3 block has d: then
+        // its ∇d comes straight from the arrays, in one run over the row from the first
+        // such face to the last, all in lanes. The others that carry stress, at the
+        // band's edge, are listed with their ∇d.
         let mut weights = vec![0.0; w];
-        let mut direct = vec![false; w];
         let mut faces: Vec<(usize, f64)> = vec![(0, 0.0); w];
         let mut grad: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; w]);
         let mut run: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; w]);
@@ -459,11 +460,11 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                     o[local..local + w].fill(0.0);
                 }
             }
+            if !inputs.kept[1].contains(&b) {
+                continue;
+            }
             for (x_face, out) in [true, false].into_iter().zip(outs.iter_mut()) {
-                let mut n = 0;
                 let (across, along) = if x_face { (1, w) } else { (w, 1) };
-                // The columns of the first and last direct face: a run.
-                let (mut first, mut last) = (usize::MAX, 0);
                 if !x_face && b == 0 {
                     continue;
                 }
@@ -476,28 +477,33 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                     let below = &inputs.spans[b - 1];
                     span.start.max(below.start)..span.end.min(below.end)
                 };
-                for a in columns {
+                let columns =
+                    columns.start.max(inputs.kept[0].start)..columns.end.min(inputs.kept[0].end);
+                if columns.is_empty() {
+                    continue;
+                }
+                let row = b * w..(b + 1) * w;
+                // A face's first node lies `across` before its second (columns.start ≥ 1
+                // at x-faces, b ≥ 1 at y-faces).
+                let k0 = row.start + columns.start;
+                let here = &inputs.phi[k0..k0 + columns.len()];
+                let behind = &inputs.phi[k0 - across..k0 - across + columns.len()];
+                for ((weight, &p), &q) in weights[columns.clone()].iter_mut().zip(here).zip(behind)
+                {
+                    *weight = smoothed_heaviside(0.5 * (p + q), inputs.blur);
+                }
+                let flags = &view.flags[row.clone()];
+                let direct = |a: usize| flags[a] & INNER != 0 && weights[a] != 0.0;
+                let first = columns.clone().find(|&a| direct(a));
+                let last = columns.clone().rev().find(|&a| direct(a));
+                let mut n = 0;
+                for a in columns.clone() {
+                    if direct(a) || weights[a] == 0.0 {
+                        continue;
+                    }
                     let (ai, bi) = (a as isize, b as isize);
-                    weights[a] = 0.0;
-                    direct[a] = false;
-                    if (inputs.skip)(ai, bi) {
-                        continue;
-                    }
                     let k = b * w + a;
-                    let p = k - across;
-                    if view.layer[k] == NO_LAYER || view.layer[p] == NO_LAYER {
-                        continue;
-                    }
-                    let weight =
-                        smoothed_heaviside(0.5 * (inputs.phi[k] + inputs.phi[p]), inputs.blur);
-                    if weight == 0.0 {
-                        continue;
-                    }
-                    weights[a] = weight;
-                    if view.flags[k] & INNER != 0 {
-                        direct[a] = true;
-                        first = first.min(a);
-                        last = a;
+                    if view.layer[k] == NO_LAYER || view.layer[k - across] == NO_LAYER {
                         continue;
                     }
                     // Rows r = 0, 1, 2 of a block are tangential offsets −1, 0, 1. A row
@@ -553,7 +559,7 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                     for q in 0..4 {
                         grad[q][n] = g[q];
                     }
-                    faces[n] = (a, weight);
+                    faces[n] = (a, weights[a]);
                     n += 1;
                 }
                 let [s0, s1, s2] = &mut stress;
@@ -568,9 +574,9 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                         out[q][local + a] = weight * stress[q][f];
                     }
                 }
-                if first > last {
+                let (Some(first), Some(last)) = (first, last) else {
                     continue;
-                }
+                };
                 // Every node from `first` to `last` lies at least one from the window's
                 // edges (the run's ends have whole 3 × 3 blocks), so the stencils of the
                 // faces between, direct or not, stay in the arrays; only the direct
@@ -610,11 +616,21 @@ pub(crate) fn face_stress<S: Fn(isize, isize) -> bool + Sync>(
                     [&mut s0[..len], &mut s1[..len], &mut s2[..len]],
                     inputs.material,
                 );
-                for a in first..=last {
-                    if direct[a] {
-                        for q in 0..3 {
-                            out[q][local + a] = weights[a] * run_stress[q][a - first];
-                        }
+                // A select, not a product with H: a face between two direct ones may
+                // have a stencil without d, or a folded one, and so any stress, even
+                // NaN; those listed above keep theirs.
+                let flags = &flags[first..=last];
+                let weights = &weights[first..=last];
+                for q in 0..3 {
+                    let o = &mut out[q][local + first..local + last + 1];
+                    for (((o, &s), &weight), &f) in o
+                        .iter_mut()
+                        .zip(&run_stress[q][..len])
+                        .zip(weights)
+                        .zip(flags)
+                    {
+                        let direct = f & INNER != 0 && weight != 0.0;
+                        *o = if direct { weight * s } else { *o };
                     }
                 }
             }
@@ -877,7 +893,7 @@ mod tests {
             phi: &phi,
             blur: 1.5,
             material,
-            skip: |_, _| false,
+            kept: [0..w, 0..h],
             walls: [false; 4],
             spans: &spans,
         };

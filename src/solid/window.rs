@@ -1004,21 +1004,22 @@ impl WindowedBody {
             layer: &self.layer,
             flags,
         };
-        let images = SPAN_IMAGES;
+        let images = SPAN_IMAGES as usize;
         let inputs = FaceInputs {
             phi: &self.phi,
             blur: self.blur,
             material: self.material,
-            // The force of the body's own nodes needs faces up to one past the period;
-            // images farther out would only repeat them.
             walls: self.at_wall,
             spans,
-            skip: |a: isize, b: isize| {
-                let beyond = |v: isize, axis: usize| {
-                    self.span[axis] && (v < images || v > self.size[axis] as isize - images)
-                };
-                beyond(a, 0) || beyond(b, 1)
-            },
+            // The force of the body's own nodes needs faces up to one past the period;
+            // images farther out would only repeat them.
+            kept: std::array::from_fn(|axis| {
+                if self.span[axis] {
+                    images..self.size[axis] - images + 1
+                } else {
+                    0..self.size[axis]
+                }
+            }),
         };
         let [x0, x1, x2] = sx;
         let [y0, y1, y2] = sy;
