@@ -651,29 +651,28 @@ impl WindowedBody {
                 let ring_rows = rows.start..rows.end + 2 * r;
                 let mut tmp = vec![0.0; ring_rows.len() * w];
                 for (c, part) in parts.into_iter().enumerate() {
+                    // Five shifted slices of one length, so that both passes vectorise.
+                    let filter = |into: &mut [f64], q: [&[f64]; 5]| {
+                        let n = into.len();
+                        let [q0, q1, q2, q3, q4] = q.map(|q| &q[..n]);
+                        for a in 0..n {
+                            into[a] = FILTER[0] * q0[a]
+                                + FILTER[1] * q1[a]
+                                + FILTER[2] * q2[a]
+                                + FILTER[3] * q3[a]
+                                + FILTER[4] * q4[a];
+                        }
+                    };
                     for (t_row, b) in tmp.chunks_exact_mut(w).zip(ring_rows.clone()) {
                         let row = &ub[c][b * rs[0]..(b + 1) * rs[0]];
-                        for (a, t) in t_row.iter_mut().enumerate() {
-                            let q = &row[a..a + 5];
-                            *t = FILTER[0] * q[0]
-                                + FILTER[1] * q[1]
-                                + FILTER[2] * q[2]
-                                + FILTER[3] * q[3]
-                                + FILTER[4] * q[4];
-                        }
+                        filter(t_row, std::array::from_fn(|o| &row[o..o + w]));
                     }
                     for b in rows.clone() {
                         let local = b - rows.start;
-                        let rows_in: [&[f64]; 5] =
-                            std::array::from_fn(|o| &tmp[(local + o) * w..(local + o + 1) * w]);
-                        let into = &mut part[local * w..(local + 1) * w];
-                        for (a, o) in into.iter_mut().enumerate() {
-                            *o = FILTER[0] * rows_in[0][a]
-                                + FILTER[1] * rows_in[1][a]
-                                + FILTER[2] * rows_in[2][a]
-                                + FILTER[3] * rows_in[3][a]
-                                + FILTER[4] * rows_in[4][a];
-                        }
+                        filter(
+                            &mut part[local * w..(local + 1) * w],
+                            std::array::from_fn(|o| &tmp[(local + o) * w..(local + o + 1) * w]),
+                        );
                     }
                 }
             });
@@ -838,7 +837,13 @@ impl WindowedBody {
                 return e;
             }
             if driving != [0.0; 2] {
-                let weight = smoothed_heaviside(this.phi[k], this.blur);
+                // Most nodes are deep inside, where H is 1: no polynomial for them.
+                let phi = this.phi[k];
+                let weight = if phi <= -this.blur {
+                    1.0
+                } else {
+                    smoothed_heaviside(phi, this.blur)
+                };
                 e[0] -= driving[0] * weight;
                 e[1] -= driving[1] * weight;
             }
