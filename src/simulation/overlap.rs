@@ -22,8 +22,8 @@ use crate::team::Team;
 use crate::tiles::{TileRows, Tiling};
 use lbrmt_kernels::Specialisation;
 use lbrmt_kernels::fused::Width;
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, OnceLock};
 
 impl Simulation {
     /// Whether [`Simulation::overlapped_half`] can take the step: every body is in a
@@ -76,17 +76,25 @@ impl Simulation {
         let view = self.lattice.in_place_view();
         let (fx, fy, labels) = (view.fx, view.fy, view.labels);
         // One slot per grid row (a tile of height 1): rows are taken by index, so that
-        // the few hundred bytes of slices per row are not moved about.
-        let rows: Vec<Mutex<Option<TileRows>>> = timed(Phase::RowSplit, || {
-            let rows = plan.tiles(
-                view.arrays,
-                (view.rho, view.ux, view.uy),
-                shape,
-                &Tiling::new(1, shape.ny),
-            );
-            rows.into_iter().map(|r| Mutex::new(Some(r))).collect()
-        });
-        let take = |j: usize| rows[j].lock().expect("rows are taken whole").take();
+        // the few hundred bytes of slices per row are not moved about. The grid is cut
+        // into them by whoever first takes a row, usually the helper with its first
+        // background row, so that the leader starts on the bodies at once.
+        let uncut = Mutex::new(Some((view.arrays, (view.rho, view.ux, view.uy))));
+        let rows: OnceLock<Vec<Mutex<Option<TileRows>>>> = OnceLock::new();
+        let take = |j: usize| {
+            let rows = rows.get_or_init(|| {
+                timed(Phase::RowSplit, || {
+                    let (arrays, fields) = uncut
+                        .lock()
+                        .expect("the grid is cut whole")
+                        .take()
+                        .expect("the grid is cut once");
+                    let rows = plan.tiles(arrays, fields, shape, &Tiling::new(1, shape.ny));
+                    rows.into_iter().map(|r| Mutex::new(Some(r))).collect()
+                })
+            });
+            rows[j].lock().expect("rows are taken whole").take()
+        };
         let free: Vec<usize> = (0..shape.ny).filter(|&j| !busy[j]).collect();
         let next_free = AtomicUsize::new(0);
         let coefficients = &self.coefficients;
