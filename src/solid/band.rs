@@ -346,9 +346,16 @@ fn first_window_fit(
     let mut pattern = 0u32;
     for b in 0..side {
         let start = corner + b * nx;
-        for (a, &l) in layer[start..start + side].iter().enumerate() {
-            pattern |= u32::from(l < current) << (b * side + a);
-        }
+        let bits = match layer.get(start..start + 8) {
+            Some(word) if current <= MAX_WORD_LAYER => {
+                donor_bits(word.try_into().expect("8 bytes"), current)
+            }
+            _ => layer[start..start + side]
+                .iter()
+                .enumerate()
+                .fold(0, |bits, (a, &l)| bits | (u32::from(l < current) << a)),
+        };
+        pattern |= bits << (b * side);
     }
     let weights = cache.weights(pattern)?;
     // Over the donors only, by their bits: the others' d may be anything, even NaN.
@@ -363,6 +370,26 @@ fn first_window_fit(
         }
     }
     Some(value)
+}
+
+/// The highest layer [`donor_bits`] takes: every byte must be below 128 or
+/// [`NO_LAYER`], as they are while layer `current` ≤ 127 is fitted (the window then
+/// holds layers up to `current` and `NO_LAYER` only).
+const MAX_WORD_LAYER: u8 = 127;
+
+/// Bit a set where `row[a] < current`, for the first 5 bytes of `row`: eight bytes at
+/// once instead of a compare per node. With each byte's top bit set, subtracting
+/// `current` (≤ 127) borrows from no neighbour, and leaves the top bit clear exactly
+/// where the byte (≤ 127, or 255) was below `current`; a multiply then gathers the five
+/// top bits, each to its own place with no carries (their products land at 32 + 8a − 7k,
+/// distinct for a, k < 5, and in 32..37 only for a = k).
+fn donor_bits(row: &[u8; 8], current: u8) -> u32 {
+    const TOPS: u64 = 0x8080_8080_8080_8080;
+    const FIRST_FIVE: u64 = 0x0000_0080_8080_8080;
+    const GATHER: u64 = (1 << 32) | (1 << 25) | (1 << 18) | (1 << 11) | (1 << 4);
+    let word = u64::from_le_bytes(*row) | TOPS;
+    let below = !(word - u64::from(current) * 0x0101_0101_0101_0101) & FIRST_FIVE;
+    ((((below >> 7).wrapping_mul(GATHER)) >> 32) & 0x1f) as u32
 }
 
 fn norm1(m: &[[f64; 3]; 3]) -> f64 {
@@ -564,6 +591,25 @@ mod tests {
         println!(
             "the cached fit within {worst:.1} ulps of the summed one (scale: max |d| Σ |weight|)"
         );
+    }
+
+    #[test]
+    fn donor_bits_are_the_bytes_below_the_layer() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        for _ in 0..20_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let values = [0, 1, 2, 5, 6, 126, 127, NO_LAYER];
+            let row: [u8; 8] = std::array::from_fn(|a| values[(state >> (3 * a)) as usize % 8]);
+            let current = values[(state >> 40) as usize % 7].max(1);
+            let expected = (0..5).fold(0, |bits, a| bits | (u32::from(row[a] < current) << a));
+            assert_eq!(
+                donor_bits(&row, current),
+                expected,
+                "{row:?} below {current}"
+            );
+        }
     }
 
     #[test]
