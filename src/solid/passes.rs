@@ -8,7 +8,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::band::NO_LAYER;
-use super::rows::{for_rows, for_rows_with};
+use super::rows::{for_rows, for_rows_with, with_scratch};
 use crate::team::Team;
 use lbrmt_kernels::advect::{eno2_masked, rate_row_lanes};
 use lbrmt_kernels::fused::Width;
@@ -358,40 +358,39 @@ pub(crate) fn second_stage(
 ) {
     let w = view.w;
     for_rows(team, w, view.h, [d_x, d_y, phi], |rows, [dx, dy, phi]| {
-        let mut r2 = [vec![0.0; w], vec![0.0; w]];
-        for b in rows.clone() {
-            let row = b * w..(b + 1) * w;
-            let [r2x, r2y] = &mut r2;
-            rate_row(
-                &view,
-                ubar,
-                (b, spans[b].clone(), last),
-                [r2x, r2y],
-                Usable::Known(&usable[row.clone()]),
-            );
-            let local = (b - rows.start) * w..(b - rows.start + 1) * w;
-            let layers = &view.layer[row.clone()];
-            for (c, d) in [&mut dx[local.clone()], &mut dy[local.clone()]]
-                .into_iter()
-                .enumerate()
-            {
-                for (((d, &r1), &r2), &l) in d
-                    .iter_mut()
-                    .zip(&r1[c][row.clone()])
-                    .zip(&r2[c])
-                    .zip(layers)
+        with_scratch(2 * w, |r2| {
+            let (r2x, r2y) = r2.split_at_mut(w);
+            for b in rows.clone() {
+                let row = b * w..(b + 1) * w;
+                rate_row(
+                    &view,
+                    ubar,
+                    (b, spans[b].clone(), last),
+                    [&mut *r2x, &mut *r2y],
+                    Usable::Known(&usable[row.clone()]),
+                );
+                let r2 = [&*r2x, &*r2y];
+                let local = (b - rows.start) * w..(b - rows.start + 1) * w;
+                let layers = &view.layer[row.clone()];
+                for (c, d) in [&mut dx[local.clone()], &mut dy[local.clone()]]
+                    .into_iter()
+                    .enumerate()
                 {
-                    let step = 0.5 * (r1 + r2);
-                    *d += if l <= last { step } else { 0.0 };
+                    for (((d, &r1), &r2), &l) in
+                        d.iter_mut().zip(&r1[c][row.clone()]).zip(r2[c]).zip(layers)
+                    {
+                        let step = 0.5 * (r1 + r2);
+                        *d += if l <= last { step } else { 0.0 };
+                    }
+                }
+                for a in reach_span(layers, spans[b].clone(), last) {
+                    let (k, l) = (local.start + a, layers[a]);
+                    if l <= last {
+                        phi[k] = relabel(a, b, [dx[k], dy[k]]);
+                    }
                 }
             }
-            for a in reach_span(layers, spans[b].clone(), last) {
-                let (k, l) = (local.start + a, layers[a]);
-                if l <= last {
-                    phi[k] = relabel(a, b, [dx[k], dy[k]]);
-                }
-            }
-        }
+        });
     });
 }
 
@@ -425,6 +424,36 @@ pub(crate) fn row_spans(layer: &[u8], w: usize, spans: &mut Vec<std::ops::Range<
     }));
 }
 
+/// The face pass's per-row scratch, kept by each thread from one chunk of rows to the
+/// next: allocating it per chunk cost more than a chunk's faces on two threads.
+#[derive(Default)]
+struct FaceScratch {
+    weights: Vec<f64>,
+    faces: Vec<(usize, f64)>,
+    grad: [Vec<f64>; 4],
+    run: [Vec<f64>; 4],
+    stress: [Vec<f64>; 3],
+    run_stress: [Vec<f64>; 3],
+}
+
+impl FaceScratch {
+    /// Room for a row `w` wide; every entry is written before it is read.
+    fn fit(&mut self, w: usize) {
+        self.weights.resize(w, 0.0);
+        self.faces.resize(w, (0, 0.0));
+        for v in self.grad.iter_mut().chain(&mut self.run) {
+            v.resize(w, 0.0);
+        }
+        for v in self.stress.iter_mut().chain(&mut self.run_stress) {
+            v.resize(w, 0.0);
+        }
+    }
+}
+
+thread_local! {
+    static FACE_SCRATCH: std::cell::RefCell<FaceScratch> = std::cell::RefCell::default();
+}
+
 /// Hσ at the x-faces (a − ½, b) and y-faces (a, b − ½), stored at (a, b), at every face
 /// whose nodes both have d and whose H is positive; `Err((a, b))` names a node whose
 /// face carries stress but whose stencil leaves the band.
@@ -446,195 +475,202 @@ pub(crate) fn face_stress(
         // its ∇d comes straight from the arrays, in one run over the row from the first
         // such face to the last, all in lanes. The others that carry stress, at the
         // band's edge, are listed with their ∇d.
-        let mut weights = vec![0.0; w];
-        let mut faces: Vec<(usize, f64)> = vec![(0, 0.0); w];
-        let mut grad: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; w]);
-        let mut run: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; w]);
-        let mut stress: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; w]);
-        let mut run_stress: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; w]);
-        let [dx, dy] = view.d;
-        for b in rows.clone() {
-            let local = (b - rows.start) * w;
-            for out in outs.iter_mut() {
-                for o in out.iter_mut() {
-                    o[local..local + w].fill(0.0);
+        FACE_SCRATCH.with_borrow_mut(|scratch| {
+            scratch.fit(w);
+            let FaceScratch {
+                weights,
+                faces,
+                grad,
+                run,
+                stress,
+                run_stress,
+            } = scratch;
+            let [dx, dy] = view.d;
+            for b in rows.clone() {
+                let local = (b - rows.start) * w;
+                for out in outs.iter_mut() {
+                    for o in out.iter_mut() {
+                        o[local..local + w].fill(0.0);
+                    }
                 }
-            }
-            if !inputs.kept[1].contains(&b) {
-                continue;
-            }
-            for (x_face, out) in [true, false].into_iter().zip(outs.iter_mut()) {
-                let (across, along) = if x_face { (1, w) } else { (w, 1) };
-                if !x_face && b == 0 {
+                if !inputs.kept[1].contains(&b) {
                     continue;
                 }
-                // Both of a face's nodes must have d: at the x-faces, a − 1 and a in the
-                // row's span; at the y-faces, a in this row's span and the one below.
-                let span = &inputs.spans[b];
-                let columns = if x_face {
-                    span.start + 1..span.end
-                } else {
-                    let below = &inputs.spans[b - 1];
-                    span.start.max(below.start)..span.end.min(below.end)
-                };
-                let columns =
-                    columns.start.max(inputs.kept[0].start)..columns.end.min(inputs.kept[0].end);
-                if columns.is_empty() {
-                    continue;
-                }
-                let row = b * w..(b + 1) * w;
-                // A face's first node lies `across` before its second (columns.start ≥ 1
-                // at x-faces, b ≥ 1 at y-faces).
-                let k0 = row.start + columns.start;
-                let here = &inputs.phi[k0..k0 + columns.len()];
-                let behind = &inputs.phi[k0 - across..k0 - across + columns.len()];
-                for ((weight, &p), &q) in weights[columns.clone()].iter_mut().zip(here).zip(behind)
-                {
-                    *weight = smoothed_heaviside(0.5 * (p + q), inputs.blur);
-                }
-                let flags = &view.flags[row.clone()];
-                let direct = |a: usize| flags[a] & INNER != 0 && weights[a] != 0.0;
-                let first = columns.clone().find(|&a| direct(a));
-                let last = columns.clone().rev().find(|&a| direct(a));
-                let mut n = 0;
-                for a in columns.clone() {
-                    if direct(a) || weights[a] == 0.0 {
+                for (x_face, out) in [true, false].into_iter().zip(outs.iter_mut()) {
+                    let (across, along) = if x_face { (1, w) } else { (w, 1) };
+                    if !x_face && b == 0 {
                         continue;
                     }
-                    let (ai, bi) = (a as isize, b as isize);
-                    let k = b * w + a;
-                    if view.layer[k] == NO_LAYER || view.layer[k - across] == NO_LAYER {
-                        continue;
-                    }
-                    // Rows r = 0, 1, 2 of a block are tangential offsets −1, 0, 1. A row
-                    // beyond a wall (no d in the halo, SPEC §4) is extrapolated linearly
-                    // from the two inside, which makes the tangential difference there
-                    // one-sided.
-                    let beyond_wall = |na: isize, nb: isize| {
-                        if x_face {
-                            (nb < 0 && inputs.walls[2]) || (nb >= h as isize && inputs.walls[3])
-                        } else {
-                            (na < 0 && inputs.walls[0]) || (na >= w as isize && inputs.walls[1])
-                        }
-                    };
-                    let block = |c: usize| -> Option<[[f64; 2]; 3]> {
-                        let mut block = [[0.0; 2]; 3];
-                        let mut walled = None;
-                        for (r, row) in block.iter_mut().enumerate() {
-                            for (k2, v) in row.iter_mut().enumerate() {
-                                let (na, nb) = if x_face {
-                                    (ai - 1 + k2 as isize, bi - 1 + r as isize)
-                                } else {
-                                    (ai - 1 + r as isize, bi - 1 + k2 as isize)
-                                };
-                                if !view.has(na, nb) {
-                                    if r != 1 && beyond_wall(na, nb) {
-                                        walled = Some(r);
-                                        continue;
-                                    }
-                                    return None;
-                                }
-                                *v = view.d[c][nb as usize * w + na as usize];
-                            }
-                        }
-                        if let Some(r) = walled {
-                            for k2 in 0..2 {
-                                block[r][k2] = 2.0 * block[1][k2] - block[2 - r][k2];
-                            }
-                        }
-                        Some(block)
-                    };
-                    let (Some(bx), Some(by)) = (block(0), block(1)) else {
-                        failure
-                            .lock()
-                            .expect("a failure is stored whole")
-                            .get_or_insert((ai, bi));
-                        continue;
-                    };
-                    let g = if x_face {
-                        x_face_gradient(bx, by)
+                    // Both of a face's nodes must have d: at the x-faces, a − 1 and a in the
+                    // row's span; at the y-faces, a in this row's span and the one below.
+                    let span = &inputs.spans[b];
+                    let columns = if x_face {
+                        span.start + 1..span.end
                     } else {
-                        y_face_gradient(bx, by)
+                        let below = &inputs.spans[b - 1];
+                        span.start.max(below.start)..span.end.min(below.end)
                     };
-                    for q in 0..4 {
-                        grad[q][n] = g[q];
+                    let columns = columns.start.max(inputs.kept[0].start)
+                        ..columns.end.min(inputs.kept[0].end);
+                    if columns.is_empty() {
+                        continue;
                     }
-                    faces[n] = (a, weights[a]);
-                    n += 1;
-                }
-                let [s0, s1, s2] = &mut stress;
-                stress_faces(
-                    Width::X8,
-                    [&grad[0][..n], &grad[1][..n], &grad[2][..n], &grad[3][..n]],
-                    [&mut s0[..n], &mut s1[..n], &mut s2[..n]],
-                    inputs.material,
-                );
-                for (f, &(a, weight)) in faces[..n].iter().enumerate() {
-                    for q in 0..3 {
-                        out[q][local + a] = weight * stress[q][f];
-                    }
-                }
-                let (Some(first), Some(last)) = (first, last) else {
-                    continue;
-                };
-                // Every node from `first` to `last` lies at least one from the window's
-                // edges (the run's ends have whole 3 × 3 blocks), so the stencils of the
-                // faces between, direct or not, stay in the arrays; only the direct
-                // ones' stress is kept.
-                let len = last + 1 - first;
-                let at = |offset: isize| {
-                    let start = (b * w + first).wrapping_add_signed(offset);
-                    start..start + len
-                };
-                let (up, down) = (along as isize, -(along as isize));
-                let behind = -(across as isize);
-                for (c, d) in [dx, dy].into_iter().enumerate() {
-                    let (here, back) = (&d[at(0)], &d[at(behind)]);
-                    let (here_up, back_up) = (&d[at(up)], &d[at(behind + up)]);
-                    let (here_down, back_down) = (&d[at(down)], &d[at(behind + down)]);
-                    let (normal, tangential) = if x_face {
-                        (2 * c, 2 * c + 1)
-                    } else {
-                        (2 * c + 1, 2 * c)
-                    };
-                    for (g, (h, p)) in run[normal][..len].iter_mut().zip(here.iter().zip(back)) {
-                        *g = h - p;
-                    }
-                    for (f, g) in run[tangential][..len].iter_mut().enumerate() {
-                        *g = (here_up[f] + back_up[f] - here_down[f] - back_down[f]) / 4.0;
-                    }
-                }
-                let [s0, s1, s2] = &mut run_stress;
-                stress_faces(
-                    Width::X8,
-                    [
-                        &run[0][..len],
-                        &run[1][..len],
-                        &run[2][..len],
-                        &run[3][..len],
-                    ],
-                    [&mut s0[..len], &mut s1[..len], &mut s2[..len]],
-                    inputs.material,
-                );
-                // A select, not a product with H: a face between two direct ones may
-                // have a stencil without d, or a folded one, and so any stress, even
-                // NaN; those listed above keep theirs.
-                let flags = &flags[first..=last];
-                let weights = &weights[first..=last];
-                for q in 0..3 {
-                    let o = &mut out[q][local + first..local + last + 1];
-                    for (((o, &s), &weight), &f) in o
-                        .iter_mut()
-                        .zip(&run_stress[q][..len])
-                        .zip(weights)
-                        .zip(flags)
+                    let row = b * w..(b + 1) * w;
+                    // A face's first node lies `across` before its second (columns.start ≥ 1
+                    // at x-faces, b ≥ 1 at y-faces).
+                    let k0 = row.start + columns.start;
+                    let here = &inputs.phi[k0..k0 + columns.len()];
+                    let behind = &inputs.phi[k0 - across..k0 - across + columns.len()];
+                    for ((weight, &p), &q) in
+                        weights[columns.clone()].iter_mut().zip(here).zip(behind)
                     {
-                        let direct = f & INNER != 0 && weight != 0.0;
-                        *o = if direct { weight * s } else { *o };
+                        *weight = smoothed_heaviside(0.5 * (p + q), inputs.blur);
+                    }
+                    let flags = &view.flags[row.clone()];
+                    let direct = |a: usize| flags[a] & INNER != 0 && weights[a] != 0.0;
+                    let first = columns.clone().find(|&a| direct(a));
+                    let last = columns.clone().rev().find(|&a| direct(a));
+                    let mut n = 0;
+                    for a in columns.clone() {
+                        if direct(a) || weights[a] == 0.0 {
+                            continue;
+                        }
+                        let (ai, bi) = (a as isize, b as isize);
+                        let k = b * w + a;
+                        if view.layer[k] == NO_LAYER || view.layer[k - across] == NO_LAYER {
+                            continue;
+                        }
+                        // Rows r = 0, 1, 2 of a block are tangential offsets −1, 0, 1. A row
+                        // beyond a wall (no d in the halo, SPEC §4) is extrapolated linearly
+                        // from the two inside, which makes the tangential difference there
+                        // one-sided.
+                        let beyond_wall = |na: isize, nb: isize| {
+                            if x_face {
+                                (nb < 0 && inputs.walls[2]) || (nb >= h as isize && inputs.walls[3])
+                            } else {
+                                (na < 0 && inputs.walls[0]) || (na >= w as isize && inputs.walls[1])
+                            }
+                        };
+                        let block = |c: usize| -> Option<[[f64; 2]; 3]> {
+                            let mut block = [[0.0; 2]; 3];
+                            let mut walled = None;
+                            for (r, row) in block.iter_mut().enumerate() {
+                                for (k2, v) in row.iter_mut().enumerate() {
+                                    let (na, nb) = if x_face {
+                                        (ai - 1 + k2 as isize, bi - 1 + r as isize)
+                                    } else {
+                                        (ai - 1 + r as isize, bi - 1 + k2 as isize)
+                                    };
+                                    if !view.has(na, nb) {
+                                        if r != 1 && beyond_wall(na, nb) {
+                                            walled = Some(r);
+                                            continue;
+                                        }
+                                        return None;
+                                    }
+                                    *v = view.d[c][nb as usize * w + na as usize];
+                                }
+                            }
+                            if let Some(r) = walled {
+                                for k2 in 0..2 {
+                                    block[r][k2] = 2.0 * block[1][k2] - block[2 - r][k2];
+                                }
+                            }
+                            Some(block)
+                        };
+                        let (Some(bx), Some(by)) = (block(0), block(1)) else {
+                            failure
+                                .lock()
+                                .expect("a failure is stored whole")
+                                .get_or_insert((ai, bi));
+                            continue;
+                        };
+                        let g = if x_face {
+                            x_face_gradient(bx, by)
+                        } else {
+                            y_face_gradient(bx, by)
+                        };
+                        for q in 0..4 {
+                            grad[q][n] = g[q];
+                        }
+                        faces[n] = (a, weights[a]);
+                        n += 1;
+                    }
+                    let [s0, s1, s2] = &mut *stress;
+                    stress_faces(
+                        Width::X8,
+                        [&grad[0][..n], &grad[1][..n], &grad[2][..n], &grad[3][..n]],
+                        [&mut s0[..n], &mut s1[..n], &mut s2[..n]],
+                        inputs.material,
+                    );
+                    for (f, &(a, weight)) in faces[..n].iter().enumerate() {
+                        for q in 0..3 {
+                            out[q][local + a] = weight * stress[q][f];
+                        }
+                    }
+                    let (Some(first), Some(last)) = (first, last) else {
+                        continue;
+                    };
+                    // Every node from `first` to `last` lies at least one from the window's
+                    // edges (the run's ends have whole 3 × 3 blocks), so the stencils of the
+                    // faces between, direct or not, stay in the arrays; only the direct
+                    // ones' stress is kept.
+                    let len = last + 1 - first;
+                    let at = |offset: isize| {
+                        let start = (b * w + first).wrapping_add_signed(offset);
+                        start..start + len
+                    };
+                    let (up, down) = (along as isize, -(along as isize));
+                    let behind = -(across as isize);
+                    for (c, d) in [dx, dy].into_iter().enumerate() {
+                        let (here, back) = (&d[at(0)], &d[at(behind)]);
+                        let (here_up, back_up) = (&d[at(up)], &d[at(behind + up)]);
+                        let (here_down, back_down) = (&d[at(down)], &d[at(behind + down)]);
+                        let (normal, tangential) = if x_face {
+                            (2 * c, 2 * c + 1)
+                        } else {
+                            (2 * c + 1, 2 * c)
+                        };
+                        for (g, (h, p)) in run[normal][..len].iter_mut().zip(here.iter().zip(back))
+                        {
+                            *g = h - p;
+                        }
+                        for (f, g) in run[tangential][..len].iter_mut().enumerate() {
+                            *g = (here_up[f] + back_up[f] - here_down[f] - back_down[f]) / 4.0;
+                        }
+                    }
+                    let [s0, s1, s2] = &mut *run_stress;
+                    stress_faces(
+                        Width::X8,
+                        [
+                            &run[0][..len],
+                            &run[1][..len],
+                            &run[2][..len],
+                            &run[3][..len],
+                        ],
+                        [&mut s0[..len], &mut s1[..len], &mut s2[..len]],
+                        inputs.material,
+                    );
+                    // A select, not a product with H: a face between two direct ones may
+                    // have a stencil without d, or a folded one, and so any stress, even
+                    // NaN; those listed above keep theirs.
+                    let flags = &flags[first..=last];
+                    let weights = &weights[first..=last];
+                    for q in 0..3 {
+                        let o = &mut out[q][local + first..local + last + 1];
+                        for (((o, &s), &weight), &f) in o
+                            .iter_mut()
+                            .zip(&run_stress[q][..len])
+                            .zip(weights)
+                            .zip(flags)
+                        {
+                            let direct = f & INNER != 0 && weight != 0.0;
+                            *o = if direct { weight * s } else { *o };
+                        }
                     }
                 }
             }
-        }
+        });
     });
     match failure.into_inner().expect("a failure is stored whole") {
         Some(node) => Err(node),

@@ -21,6 +21,23 @@ pub(crate) fn for_rows<const N: usize>(
     });
 }
 
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Runs `f` on `n` doubles of this thread's scratch, kept from one chunk of rows to the
+/// next (allocating it per chunk cost a pass on two threads more than some chunks'
+/// work). Its values are whatever the last user left: `f` must write before it reads.
+/// Not reentrant: `f` must not call it again.
+pub(crate) fn with_scratch<R>(n: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+    SCRATCH.with_borrow_mut(|scratch| {
+        if scratch.len() < n {
+            scratch.resize(n, 0.0);
+        }
+        f(&mut scratch[..n])
+    })
+}
+
 /// A member's parts of a pass's outputs.
 type Share<'a, const N: usize, U> = ([&'a mut [f64]; N], &'a mut [U]);
 
@@ -51,24 +68,22 @@ pub(crate) fn for_rows_with<const N: usize, U: Send>(
         .step_by(chunk)
         .map(|r| r..(r + chunk).min(h))
         .collect();
-    let mut split: Vec<Vec<&mut [f64]>> = ranges.iter().map(|_| Vec::with_capacity(N)).collect();
-    for out in outs {
-        let mut rest = &mut out[..w * h];
-        for (m, r) in ranges.iter().enumerate() {
-            let (mine, after) = rest.split_at_mut(r.len() * w);
-            split[m].push(mine);
-            rest = after;
-        }
-    }
+    // Each chunk's parts cut off the front of what is left of every output: two
+    // allocations a pass, not one per chunk and output.
+    let mut rests: [&mut [f64]; N] = outs.map(|out| &mut out[..w * h]);
     let per_row = if extra.is_empty() { 0 } else { w };
     let mut rest = &mut extra[..per_row * h];
-    let parts: Vec<Mutex<Option<Share<N, U>>>> = split
-        .into_iter()
-        .zip(&ranges)
-        .map(|(v, r)| {
-            let (mine, after) = std::mem::take(&mut rest).split_at_mut(r.len() * per_row);
+    let parts: Vec<Mutex<Option<Share<N, U>>>> = ranges
+        .iter()
+        .map(|r| {
+            let mine: [&mut [f64]; N] = std::array::from_fn(|o| {
+                let (mine, after) = std::mem::take(&mut rests[o]).split_at_mut(r.len() * w);
+                rests[o] = after;
+                mine
+            });
+            let (extra, after) = std::mem::take(&mut rest).split_at_mut(r.len() * per_row);
             rest = after;
-            Mutex::new(v.try_into().ok().map(|v| (v, mine)))
+            Mutex::new(Some((mine, extra)))
         })
         .collect();
     team.run_from_both_ends(ranges.len(), |c| {

@@ -16,7 +16,7 @@ use super::passes::{
     first_stage, row_spans, second_stage, stencil_flags,
 };
 use super::phases::{Phase, timed};
-use super::rows::for_rows;
+use super::rows::{for_rows, with_scratch};
 use super::shape::PreparedShape;
 use super::{Body, BodyShape};
 use crate::boundary::{Boundaries, Side};
@@ -649,32 +649,33 @@ impl WindowedBody {
             let ub = &ub;
             for_rows(team, w, h, [out_x, out_y], |rows, parts| {
                 let ring_rows = rows.start..rows.end + 2 * r;
-                let mut tmp = vec![0.0; ring_rows.len() * w];
-                for (c, part) in parts.into_iter().enumerate() {
-                    // Five shifted slices of one length, so that both passes vectorise.
-                    let filter = |into: &mut [f64], q: [&[f64]; 5]| {
-                        let n = into.len();
-                        let [q0, q1, q2, q3, q4] = q.map(|q| &q[..n]);
-                        for a in 0..n {
-                            into[a] = FILTER[0] * q0[a]
-                                + FILTER[1] * q1[a]
-                                + FILTER[2] * q2[a]
-                                + FILTER[3] * q3[a]
-                                + FILTER[4] * q4[a];
+                with_scratch(ring_rows.len() * w, |tmp| {
+                    for (c, part) in parts.into_iter().enumerate() {
+                        // Five shifted slices of one length, so that both passes vectorise.
+                        let filter = |into: &mut [f64], q: [&[f64]; 5]| {
+                            let n = into.len();
+                            let [q0, q1, q2, q3, q4] = q.map(|q| &q[..n]);
+                            for a in 0..n {
+                                into[a] = FILTER[0] * q0[a]
+                                    + FILTER[1] * q1[a]
+                                    + FILTER[2] * q2[a]
+                                    + FILTER[3] * q3[a]
+                                    + FILTER[4] * q4[a];
+                            }
+                        };
+                        for (t_row, b) in tmp.chunks_exact_mut(w).zip(ring_rows.clone()) {
+                            let row = &ub[c][b * rs[0]..(b + 1) * rs[0]];
+                            filter(t_row, std::array::from_fn(|o| &row[o..o + w]));
                         }
-                    };
-                    for (t_row, b) in tmp.chunks_exact_mut(w).zip(ring_rows.clone()) {
-                        let row = &ub[c][b * rs[0]..(b + 1) * rs[0]];
-                        filter(t_row, std::array::from_fn(|o| &row[o..o + w]));
+                        for b in rows.clone() {
+                            let local = b - rows.start;
+                            filter(
+                                &mut part[local * w..(local + 1) * w],
+                                std::array::from_fn(|o| &tmp[(local + o) * w..(local + o + 1) * w]),
+                            );
+                        }
                     }
-                    for b in rows.clone() {
-                        let local = b - rows.start;
-                        filter(
-                            &mut part[local * w..(local + 1) * w],
-                            std::array::from_fn(|o| &tmp[(local + o) * w..(local + o + 1) * w]),
-                        );
-                    }
-                }
+                });
             });
         }
         work.ring = ub;
