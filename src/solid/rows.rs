@@ -57,12 +57,13 @@ pub(crate) fn for_rows_with<const N: usize, U: Send>(
     job: impl Fn(Range<usize>, [&mut [f64]; N], &mut [U]) + Sync,
 ) {
     let members = team.members();
-    // A few chunks per member: enough to even the members out, few enough that a
-    // job's per-call scratch costs nothing; one for a lone member.
+    // Two chunks per member, one for a lone member: enough to even the members out,
+    // and each chunk's rows stay together (`fsi_steps sheet` on 2 threads, interleaved:
+    // median 157.1 µs a step with two per member, 163.8 with four, 166.4 with eight).
     let chunk = if members == 1 {
         h.max(1)
     } else {
-        h.div_ceil(4 * members).max(1)
+        h.div_ceil(2 * members).max(1)
     };
     let ranges: Vec<Range<usize>> = (0..h)
         .step_by(chunk)
