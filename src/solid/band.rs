@@ -360,13 +360,15 @@ fn first_window_fit(
     let weights = cache.weights(pattern)?;
     // Over the donors only, by their bits: the others' d may be anything, even NaN.
     let mut value = [0.0; 2];
-    let mut rest = pattern;
-    while rest != 0 {
-        let t = rest.trailing_zeros() as usize;
-        rest &= rest - 1;
-        let s = corner + (t / side) * nx + t % side;
-        for (v, d) in value.iter_mut().zip(d) {
-            *v += weights[t] * d[s];
+    for b in 0..side {
+        let (start, first) = (corner + b * nx, b * side);
+        let mut rest = (pattern >> first) & ((1 << side) - 1);
+        while rest != 0 {
+            let a = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            for (v, d) in value.iter_mut().zip(d) {
+                *v += weights[first + a] * d[start + a];
+            }
         }
     }
     Some(value)
