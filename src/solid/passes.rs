@@ -1065,14 +1065,15 @@ mod tests {
         );
         let mut usable = vec![0; n * n];
         let before = d.clone();
+        let first = View {
+            w: n,
+            h: n,
+            d: [&before[0], &before[1]],
+            layer: &layer,
+            flags: &flags,
+        };
         {
-            let v = View {
-                w: n,
-                h: n,
-                d: [&before[0], &before[1]],
-                layer: &layer,
-                flags: &flags,
-            };
+            let v = first;
             let [r1x, r1y] = &mut r1;
             let [sx, sy] = &mut star;
             first_stage(
@@ -1088,11 +1089,8 @@ mod tests {
         }
         let mut phi_after = phi.clone();
         let v = View {
-            w: n,
-            h: n,
             d: [&star[0], &star[1]],
-            layer: &layer,
-            flags: &flags,
+            ..first
         };
         let [dx, dy] = &mut d;
         second_stage(
