@@ -60,7 +60,7 @@ pub(crate) fn for_rows_with<const N: usize, U: Send>(
     // Two chunks per member, one for a lone member: enough to even the members out,
     // and each chunk's rows stay together (`fsi_steps sheet` on 2 threads, interleaved,
     // median µs a step: 159.7 with two per member, 165.2 with four, 166.4 with eight;
-    // again, two against four: 157.1 and 163.8).
+    // again, two against four: 157.1 and 163.8; two against one: 172.2 and 182.6).
     let chunk = if members == 1 {
         h.max(1)
     } else {
