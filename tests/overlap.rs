@@ -118,8 +118,8 @@ fn the_overlapped_step_gives_the_bits_of_the_sequential_one_along_y() {
     plain_and_overlapped_agree(1);
 }
 
-/// Along x the rows split into the columns the force may reach and the rest, and the
-/// periodic fold goes with the rest.
+/// Along x each row's update also folds in the populations that crossed the periodic
+/// edge: the rows updated after the force must do it as the early ones do.
 #[test]
 fn the_overlapped_step_gives_the_bits_of_the_sequential_one_along_x() {
     plain_and_overlapped_agree(0);
