@@ -53,6 +53,11 @@ pub const BLUR_HALF_WIDTH: f64 = 1.5;
 #[inline]
 pub fn smoothed_heaviside(phi: f64, w: f64) -> f64 {
     let r = (phi / w).clamp(-1.0, 1.0);
+    // Most faces lie beyond the blur, in the body's interior or outside; there
+    // sin_pi(±1) = ±0, and the general expression is this one, bit for bit.
+    if r.abs() == 1.0 {
+        return 0.5 * (1.0 - r);
+    }
     0.5 * (1.0 - r - sin_pi(r) / std::f64::consts::PI)
 }
 

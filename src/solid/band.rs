@@ -62,11 +62,19 @@ pub(crate) struct Scratch {
 /// same few hundred patterns step after step, so each is inverted (and its condition
 /// checked) once, and a fit costs two dot products over its donors. Direct-mapped: a
 /// pattern that collides is inverted again, with the same result.
-#[derive(Clone, Debug)]
+///
+/// The slots hold keys and indices only (32 kB), and the weights of the slots in use
+/// lie together: with the weights in the slots (880 kB, touched at random) a fifth of
+/// the band's time went to waiting for a slot's first line.
+#[derive(Clone, Debug, Default)]
 struct FitCache {
-    /// (pattern, weights) per slot; `EMPTY` marks a free slot, `None` a pattern the first
-    /// window cannot fit (too few donors, or ill-conditioned).
-    slots: Vec<(u32, Option<[f64; WINDOW_NODES]>)>,
+    /// (pattern, index) per slot; `EMPTY` marks a free slot. The index is into
+    /// `weights`, or has `UNFITTABLE` set for a pattern the first window cannot fit (too
+    /// few donors, or ill-conditioned). Allocated on first use, since a step's scratch
+    /// is often swapped for a default one.
+    slots: Vec<(u32, u32)>,
+    /// The weights of each slot that has held a pattern, in the order first used.
+    weights: Vec<[f64; WINDOW_NODES]>,
 }
 
 /// The nodes of the first window.
@@ -74,28 +82,35 @@ const WINDOW_NODES: usize = (2 * FIRST_RADIUS as usize + 1) * (2 * FIRST_RADIUS 
 
 const FIT_CACHE_SLOTS: usize = 1 << 12;
 const EMPTY: u32 = u32::MAX;
-
-impl Default for FitCache {
-    /// Empty: the slots are allocated on first use, since a step's scratch is often
-    /// swapped for a default one.
-    fn default() -> Self {
-        FitCache { slots: Vec::new() }
-    }
-}
+const UNFITTABLE: u32 = 1 << 31;
 
 impl FitCache {
     fn weights(&mut self, pattern: u32) -> Option<&[f64; WINDOW_NODES]> {
         if self.slots.is_empty() {
-            self.slots = vec![(EMPTY, None); FIT_CACHE_SLOTS];
+            self.slots = vec![(EMPTY, 0); FIT_CACHE_SLOTS];
         }
         // Fibonacci hashing: the patterns differ in a few neighbouring bits.
         let slot = (pattern.wrapping_mul(0x9E37_79B9) >> 20) as usize;
-        let (key, weights) = &mut self.slots[slot];
+        let (key, index) = &mut self.slots[slot];
         if *key != pattern {
+            // A slot keeps its place in `weights` from one pattern to the next.
+            let place = if *key == EMPTY {
+                self.weights.push([0.0; WINDOW_NODES]);
+                self.weights.len() - 1
+            } else {
+                (*index & !UNFITTABLE) as usize
+            };
             *key = pattern;
-            *weights = first_window_weights(pattern);
+            *index = place as u32;
+            match first_window_weights(pattern) {
+                Some(w) => self.weights[place] = w,
+                None => *index |= UNFITTABLE,
+            }
         }
-        weights.as_ref()
+        if *index & UNFITTABLE != 0 {
+            return None;
+        }
+        Some(&self.weights[*index as usize])
     }
 }
 
@@ -246,9 +261,15 @@ fn first_layer(layer: &mut [u8], (nx, ny): (usize, usize), front: &mut Vec<usize
         for (n, &l) in near.iter_mut().zip(row) {
             *n &= u8::from(l == NO_LAYER);
         }
-        for (i, &n) in near.iter().enumerate() {
-            if n != 0 {
-                front.push(j * nx + i);
+        // Eight bytes at a time: most of a row is far from the body's edge.
+        for (c, chunk) in near.chunks(8).enumerate() {
+            if chunk.len() == 8 && u64::from_ne_bytes(chunk.try_into().expect("8 bytes")) == 0 {
+                continue;
+            }
+            for (i, &n) in chunk.iter().enumerate() {
+                if n != 0 {
+                    front.push(j * nx + 8 * c + i);
+                }
             }
         }
     }
@@ -541,9 +562,7 @@ mod tests {
             state ^= state << 17;
             state
         };
-        let mut cache = FitCache {
-            slots: vec![(EMPTY, None); FIT_CACHE_SLOTS],
-        };
+        let mut cache = FitCache::default();
         let (mut cached, mut grown, mut worst) = (0, 0, 0.0f64);
         for _ in 0..200 {
             let layer: Vec<u8> = (0..n * n)

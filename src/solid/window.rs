@@ -527,10 +527,6 @@ impl WindowedBody {
     fn advection_velocity(&mut self, domain: &Domain, u: [&[f64]; 2], team: &Team) {
         let rs = self.ring_size();
         let mut ub = std::mem::take(&mut self.work.ring);
-        for c in 0..2 {
-            ub[c].clear();
-            ub[c].resize(rs[0] * rs[1], f64::NAN);
-        }
         let unwrapped = |k: usize| {
             (
                 self.origin[0] - RING + (k % rs[0]) as isize,
@@ -539,6 +535,19 @@ impl WindowedBody {
         };
         let mut columns = std::mem::take(&mut self.work.columns);
         domain.columns(self.origin[0] - RING, rs[0], &mut columns);
+        // Nodes beyond a wall start as NaN, for the mirror below to fill; a ring inside
+        // the domain is written whole by the gather, and its last values can stay.
+        let inside = columns.iter().all(Option::is_some)
+            && domain.node(0, self.origin[1] - RING).is_some()
+            && domain
+                .node(0, self.origin[1] - RING + rs[1] as isize - 1)
+                .is_some();
+        for c in 0..2 {
+            if !inside {
+                ub[c].clear();
+            }
+            ub[c].resize(rs[0] * rs[1], f64::NAN);
+        }
         // The ring's columns as runs of consecutive grid columns (one, or two where the
         // window wraps around a periodic side): (first ring column, its grid column,
         // length), so that each run is one slice operation per row.
