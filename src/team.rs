@@ -12,7 +12,11 @@
 //! that the helpers take while they would otherwise wait for the leader's next job.
 //! The coupled step gives it the fluid rows away from every body, whose LB update does
 //! not depend on the solid step, so that the solid's serial parts no longer leave a
-//! core idle.
+//! core idle. The solid's passes are open jobs ([`Team::run_open`]): a helper inside a
+//! unit of background work when one starts joins it late or not at all, and the leader
+//! does not wait for it (`fsi_steps sheet` on 2 threads, interleaved, median µs a step
+//! over ten runs each: 173.3 before, 163.4 after; the leader's waits 12.2 → 7.1 µs a
+//! step by the phase timers).
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -33,7 +37,14 @@ pub struct Team {
     epoch: AtomicU64,
     done: AtomicUsize,
     quit: AtomicBool,
-    job: Mutex<Option<&'static Job>>,
+    /// The current job and the epoch that posted it: a helper that has missed open jobs
+    /// (it was busy with background work) must not take a later one for them.
+    job: Mutex<Option<(u64, &'static Job)>>,
+    /// The current open job ([`Team::run_open`]), which helpers join only if they come
+    /// before the leader has finished it alone.
+    open: Mutex<OpenJob>,
+    /// Helpers that have left the current open job.
+    left_open: AtomicUsize,
     background: Mutex<Option<&'static Background>>,
     /// Bumped whenever background work is set: a member that found the last one
     /// exhausted tries again only after it changes.
@@ -42,6 +53,15 @@ pub struct Team {
     in_background: AtomicUsize,
     /// A helper's panic, re-raised by the leader so that it is not lost (or a hang).
     panic: Mutex<Option<Box<dyn std::any::Any + Send>>>,
+}
+
+/// The slot of an open job: the job while the leader has not closed it, which epoch
+/// posted it, and how many helpers joined it.
+#[derive(Default)]
+struct OpenJob {
+    job: Option<&'static Job>,
+    epoch: u64,
+    joined: usize,
 }
 
 fn wait_until(mut ready: impl FnMut() -> bool) {
@@ -65,6 +85,8 @@ impl Team {
             done: AtomicUsize::new(0),
             quit: AtomicBool::new(false),
             job: Mutex::new(None),
+            open: Mutex::new(OpenJob::default()),
+            left_open: AtomicUsize::new(0),
             background: Mutex::new(None),
             background_generation: AtomicU64::new(0),
             in_background: AtomicUsize::new(0),
@@ -90,9 +112,11 @@ impl Team {
         // reach `job` after its real lifetime ends.
         let erased: &'static Job =
             unsafe { std::mem::transmute::<&'a (dyn Fn(usize) + Sync + 'a), &'static Job>(job) };
-        *self.job.lock().expect("a team member panicked") = Some(erased);
         self.done.store(0, Ordering::Relaxed);
-        self.epoch.fetch_add(1, Ordering::Release);
+        // Only the leader moves the epoch.
+        let epoch = self.epoch.load(Ordering::Relaxed) + 1;
+        *self.job.lock().expect("a team member panicked") = Some((epoch, erased));
+        self.epoch.store(epoch, Ordering::Release);
         job(0);
         crate::solid::phases::timed(crate::solid::phases::Phase::LeaderWaits, || {
             wait_until(|| self.done.load(Ordering::Acquire) == self.members - 1)
@@ -116,25 +140,90 @@ impl Team {
                 return;
             }
             seen = self.epoch.load(Ordering::Acquire);
-            let job = *self.job.lock().expect("the team leader panicked");
-            if let Some(job) = job {
-                // A panic must still count as done, or the leader would wait forever.
+            if let Some(job) = self.join_open(seen) {
                 if let Err(payload) =
                     std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(k)))
                 {
                     *self.panic.lock().expect("panics are stored whole") = Some(payload);
                 }
+                self.left_open.fetch_add(1, Ordering::Release);
+                continue;
+            }
+            let job = *self.job.lock().expect("the team leader panicked");
+            let Some((epoch, job)) = job else { continue };
+            if epoch != seen {
+                continue;
+            }
+            // A panic must still count as done, or the leader would wait forever.
+            if let Err(payload) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(k)))
+            {
+                *self.panic.lock().expect("panics are stored whole") = Some(payload);
             }
             self.done.fetch_add(1, Ordering::Release);
+        }
+    }
+
+    /// The open job posted at `epoch`, joined, if the leader has not closed it yet.
+    fn join_open(&self, epoch: u64) -> Option<&'static Job> {
+        let mut open = self.open.lock().expect("the team leader panicked");
+        if open.epoch != epoch {
+            return None;
+        }
+        let job = open.job?;
+        open.joined += 1;
+        Some(job)
+    }
+
+    /// Runs `job(m)` on the leader (m = 0) and on each helper m that comes for it before
+    /// the leader has returned from its own call; so `job` must be able to do all the
+    /// work alone. A helper busy with a unit of background work then goes on with the
+    /// background instead of keeping the leader waiting for it (on `sheet`, a pass of
+    /// the solid step is about as long as ten such units).
+    pub(crate) fn run_open<'a>(&self, job: &'a (dyn Fn(usize) + Sync + 'a)) {
+        if self.members == 1 {
+            job(0);
+            return;
+        }
+        // SAFETY: helpers take the reference only under the slot's lock while it is set,
+        // counting themselves in `joined`, and count themselves out in `left_open` after
+        // their last use of it; this function clears the slot under the lock and waits
+        // until `left_open` reaches `joined` before returning, so no member can reach
+        // `job` after its real lifetime ends.
+        let erased: &'static Job =
+            unsafe { std::mem::transmute::<&'a (dyn Fn(usize) + Sync + 'a), &'static Job>(job) };
+        {
+            let mut open = self.open.lock().expect("a team member panicked");
+            self.left_open.store(0, Ordering::Relaxed);
+            let epoch = self.epoch.load(Ordering::Relaxed) + 1;
+            *open = OpenJob {
+                job: Some(erased),
+                epoch,
+                joined: 0,
+            };
+            self.epoch.store(epoch, Ordering::Release);
+        }
+        job(0);
+        let joined = {
+            let mut open = self.open.lock().expect("a team member panicked");
+            open.job = None;
+            open.joined
+        };
+        crate::solid::phases::timed(crate::solid::phases::Phase::LeaderWaits, || {
+            wait_until(|| self.left_open.load(Ordering::Acquire) == joined)
+        });
+        if let Some(payload) = self.panic.lock().expect("panics are stored whole").take() {
+            std::panic::resume_unwind(payload);
         }
     }
 
     /// Runs `work(k)` once for every `k` in `0..n`, the leader taking them from 0 up and
     /// the helpers from `n − 1` down until they meet: the split adapts to who is free
     /// first, and each member's items stay one block (near those it had the last time).
+    /// A helper that comes after the leader has taken the last item is not waited for
+    /// ([`Team::run_open`]).
     pub(crate) fn run_from_both_ends(&self, n: usize, work: impl Fn(usize) + Sync) {
         let ends = Mutex::new(0..n);
-        self.run(&|m| {
+        self.run_open(&|m| {
             loop {
                 let k = {
                     let mut ends = ends.lock().expect("items are taken whole");
@@ -360,5 +449,59 @@ mod tests {
         // The units the helper did not take are the caller's to finish.
         while background() {}
         assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1));
+    }
+
+    #[test]
+    fn open_jobs_do_every_item_once_and_later_jobs_still_reach_every_member() {
+        // The helper is often inside a unit of background work when an open job starts,
+        // and so misses some: the leader must do their items alone, and the plain jobs
+        // between must reach the helper once each, not once per missed open job.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let team = Team::new(2);
+        let team = &team;
+        let units = AtomicUsize::new(0);
+        let background = || {
+            if units.fetch_add(1, Ordering::Relaxed) >= 100_000 {
+                return false;
+            }
+            let start = std::time::Instant::now();
+            while start.elapsed() < std::time::Duration::from_micros(5) {
+                std::hint::spin_loop();
+            }
+            true
+        };
+        let (rounds, items) = (3_000, 6);
+        let item_runs: Vec<AtomicUsize> =
+            (0..rounds * items).map(|_| AtomicUsize::new(0)).collect();
+        let member_runs: Vec<AtomicUsize> = (0..2).map(|_| AtomicUsize::new(0)).collect();
+        let by_helper = AtomicUsize::new(0);
+        pool.scope(|s| {
+            s.spawn(move |_| team.serve(1));
+            let _dismiss = Dismiss(team);
+            team.with_background(&background, || {
+                for round in 0..rounds {
+                    team.run_from_both_ends(items, |k| {
+                        item_runs[round * items + k].fetch_add(1, Ordering::Relaxed);
+                    });
+                    if round % 3 == 0 {
+                        team.run(&|m| {
+                            member_runs[m].fetch_add(1, Ordering::Relaxed);
+                            if m == 1 {
+                                by_helper.fetch_add(1, Ordering::Relaxed);
+                            }
+                        });
+                    }
+                }
+            });
+        });
+        assert!(item_runs.iter().all(|r| r.load(Ordering::Relaxed) == 1));
+        let plain = rounds.div_ceil(3);
+        for m in &member_runs {
+            assert_eq!(m.load(Ordering::Relaxed), plain);
+        }
+        assert_eq!(by_helper.load(Ordering::Relaxed), plain);
     }
 }
