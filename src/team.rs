@@ -45,6 +45,8 @@ pub struct Team {
     open: Mutex<OpenJob>,
     /// Helpers that have left the current open job.
     left_open: AtomicUsize,
+    /// The epoch of the latest open job that yields to the background work.
+    yielding_epoch: AtomicU64,
     background: Mutex<Option<&'static Background>>,
     /// Bumped whenever background work is set: a member that found the last one
     /// exhausted tries again only after it changes.
@@ -53,6 +55,16 @@ pub struct Team {
     in_background: AtomicUsize,
     /// A helper's panic, re-raised by the leader so that it is not lost (or a hang).
     panic: Mutex<Option<Box<dyn std::any::Any + Send>>>,
+}
+
+/// When a helper with background work left joins an open job ([`Team::run_open`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Join {
+    /// After the unit of background work it is in.
+    Now,
+    /// Once no background work is left: for a job that the leader does about as fast
+    /// alone, so that the helper's part of it is better spent on the background.
+    AfterBackground,
 }
 
 /// The slot of an open job: the job while the leader has not closed it, which epoch
@@ -87,6 +99,7 @@ impl Team {
             job: Mutex::new(None),
             open: Mutex::new(OpenJob::default()),
             left_open: AtomicUsize::new(0),
+            yielding_epoch: AtomicU64::new(0),
             background: Mutex::new(None),
             background_generation: AtomicU64::new(0),
             in_background: AtomicUsize::new(0),
@@ -132,8 +145,12 @@ impl Team {
         let mut seen = 0;
         loop {
             crate::solid::phases::timed(crate::solid::phases::Phase::HelperWaits, || {
-                self.wait_doing_background(|| {
-                    self.epoch.load(Ordering::Acquire) != seen || self.quit.load(Ordering::Acquire)
+                // A job that yields to the background is joined only once the
+                // background work is done: until then the leader does it alone.
+                self.wait_doing_background(|exhausted| {
+                    let epoch = self.epoch.load(Ordering::Acquire);
+                    let yields = epoch == self.yielding_epoch.load(Ordering::Acquire);
+                    (epoch != seen && (exhausted || !yields)) || self.quit.load(Ordering::Acquire)
                 })
             });
             if self.quit.load(Ordering::Acquire) {
@@ -178,8 +195,9 @@ impl Team {
     /// the leader has returned from its own call; so `job` must be able to do all the
     /// work alone. A helper busy with a unit of background work then goes on with the
     /// background instead of keeping the leader waiting for it (on `sheet`, a pass of
-    /// the solid step is about as long as ten such units).
-    pub(crate) fn run_open<'a>(&self, job: &'a (dyn Fn(usize) + Sync + 'a)) {
+    /// the solid step is about as long as ten such units); with
+    /// [`Join::AfterBackground`] it joins only once the background work is all taken.
+    pub(crate) fn run_open<'a>(&self, join: Join, job: &'a (dyn Fn(usize) + Sync + 'a)) {
         if self.members == 1 {
             job(0);
             return;
@@ -200,6 +218,9 @@ impl Team {
                 epoch,
                 joined: 0,
             };
+            if join == Join::AfterBackground {
+                self.yielding_epoch.store(epoch, Ordering::Release);
+            }
             self.epoch.store(epoch, Ordering::Release);
         }
         job(0);
@@ -221,9 +242,9 @@ impl Team {
     /// first, and each member's items stay one block (near those it had the last time).
     /// A helper that comes after the leader has taken the last item is not waited for
     /// ([`Team::run_open`]).
-    pub(crate) fn run_from_both_ends(&self, n: usize, work: impl Fn(usize) + Sync) {
+    pub(crate) fn run_from_both_ends(&self, n: usize, join: Join, work: impl Fn(usize) + Sync) {
         let ends = Mutex::new(0..n);
-        self.run_open(&|m| {
+        self.run_open(join, &|m| {
             loop {
                 let k = {
                     let mut ends = ends.lock().expect("items are taken whole");
@@ -240,10 +261,10 @@ impl Team {
     }
 
     /// Waits until `ready`, taking units of background work meanwhile.
-    fn wait_doing_background(&self, mut ready: impl FnMut() -> bool) {
+    fn wait_doing_background(&self, mut ready: impl FnMut(bool) -> bool) {
         let mut exhausted = None;
         let mut spins = 0u32;
-        while !ready() {
+        while !ready(exhausted == Some(self.background_generation.load(Ordering::Acquire))) {
             let generation = self.background_generation.load(Ordering::Acquire);
             if exhausted != Some(generation) {
                 if crate::solid::phases::untimed(|| self.background_unit()) {
@@ -483,7 +504,12 @@ mod tests {
             let _dismiss = Dismiss(team);
             team.with_background(&background, || {
                 for round in 0..rounds {
-                    team.run_from_both_ends(items, |k| {
+                    let join = if round % 2 == 0 {
+                        Join::Now
+                    } else {
+                        Join::AfterBackground
+                    };
+                    team.run_from_both_ends(items, join, |k| {
                         item_runs[round * items + k].fetch_add(1, Ordering::Relaxed);
                     });
                     if round % 3 == 0 {

@@ -18,7 +18,7 @@ use crate::error::Result;
 use crate::solid::Solid;
 use crate::solid::phases::{Phase, timed};
 use crate::step::{InPlacePlan, InPlaceStep, RowForce};
-use crate::team::Team;
+use crate::team::{Join, Team};
 use crate::tiles::{TileRows, Tiling};
 use lbrmt_kernels::Specialisation;
 use lbrmt_kernels::fused::Width;
@@ -149,7 +149,7 @@ impl Simulation {
         // From both ends: the leader's rows from the bottom, the helpers' from the top.
         let (fx, fy, labels) = (&*fx, &*fy, &*labels);
         timed(Phase::RemainingRows, || {
-            team.run_from_both_ends(pending.len(), |k| {
+            team.run_from_both_ends(pending.len(), Join::Now, |k| {
                 let j = pending[k];
                 // A free row's force is the driving force at every node.
                 let force = if busy[j] {

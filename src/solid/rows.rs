@@ -2,9 +2,16 @@
 //! members take as they come. Each member writes only its chunks of the outputs, handed
 //! to it as its own slices, so no two members touch the same memory.
 
-use crate::team::Team;
+use crate::team::{Join, Team};
 use std::ops::Range;
 use std::sync::Mutex;
+
+/// The window size (nodes) from which a pass's rows are shared with a helper that still
+/// has background work ([`Join::Now`]); below it the helper joins once the background
+/// is done. Between the two cases measured (`fsi_steps`, 2 threads, interleaved, median
+/// µs a step over 8–10 runs): `sheet`'s 40 × 50 window, 165.4 shared and 151.9 not;
+/// `cavity-disc`'s 100 × 100, 400.3 shared and 437.8 not.
+const SHARED_PASS_NODES: usize = 4096;
 
 /// Runs `job(rows, parts)` on every member for each chunk it takes of the `h` rows of a window
 /// `w` wide; `parts[o]` is the member's part of output `o` (row-major, `w` per row),
@@ -88,7 +95,15 @@ pub(crate) fn for_rows_with<const N: usize, U: Send>(
             Mutex::new(Some((mine, extra)))
         })
         .collect();
-    team.run_from_both_ends(ranges.len(), |c| {
+    // A small window's pass is done about as fast by the leader alone: lines written by
+    // the leader's last pass cross to the helper, which then lacks time for the fluid
+    // rows left for after the solid step.
+    let join = if w * h < SHARED_PASS_NODES {
+        Join::AfterBackground
+    } else {
+        Join::Now
+    };
+    team.run_from_both_ends(ranges.len(), join, |c| {
         let mine = parts[c].lock().expect("a chunk is taken once").take();
         if let Some((mine, extra)) = mine {
             job(ranges[c].clone(), mine, extra);
