@@ -942,13 +942,27 @@ impl WindowedBody {
                     );
                 }
                 // Beyond its span a row's force is 0: the driving force stays as it is.
-                for a in columns.start.max(span.start)..columns.end.min(span.end) {
-                    if let Some(gi) = work.columns[a] {
-                        let (k, g) = (b * w + a, domain.shape.idx(gi, gj));
-                        fx[g] += work.force[0][k];
-                        fy[g] += work.force[1][k];
-                        forced.push(g);
+                // By runs of consecutive grid columns (one, or two where the window wraps
+                // around a periodic side), each one slice operation.
+                let mut a = columns.start.max(span.start);
+                let end = columns.end.min(span.end);
+                while a < end {
+                    let Some(gi) = work.columns[a] else {
+                        a += 1;
+                        continue;
+                    };
+                    let mut len = 1;
+                    while a + len < end && work.columns[a + len] == Some(gi + len as isize) {
+                        len += 1;
                     }
+                    let (k, g) = (b * w + a, domain.shape.idx(gi, gj));
+                    for (f, add) in [&mut *fx, &mut *fy].into_iter().zip(&work.force) {
+                        for (f, &v) in f[g..g + len].iter_mut().zip(&add[k..k + len]) {
+                            *f += v;
+                        }
+                    }
+                    forced.extend(g..g + len);
+                    a += len;
                 }
             }
         });
