@@ -378,12 +378,16 @@ impl Drop for Dismiss<'_> {
 mod tests {
     use super::*;
 
+    fn pool(threads: usize) -> rayon::ThreadPool {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+    }
+
     #[test]
     fn a_panicking_helper_reaches_the_leader_instead_of_hanging_it() {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
+        let pool = pool(2);
         let team = Team::new(2);
         let team = &team;
         let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -403,10 +407,7 @@ mod tests {
 
     #[test]
     fn every_member_runs_every_job_once() {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(3)
-            .build()
-            .unwrap();
+        let pool = pool(3);
         let counts: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
         let team = Team::new(3);
         let team = &team;
@@ -428,10 +429,7 @@ mod tests {
 
     #[test]
     fn background_units_run_while_the_leader_works_and_each_runs_once() {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
+        let pool = pool(2);
         let units = 10_000;
         let next = AtomicUsize::new(0);
         let runs: Vec<AtomicUsize> = (0..units).map(|_| AtomicUsize::new(0)).collect();
@@ -477,10 +475,7 @@ mod tests {
         // The helper is often inside a unit of background work when an open job starts,
         // and so misses some: the leader must do their items alone, and the plain jobs
         // between must reach the helper once each, not once per missed open job.
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
+        let pool = pool(2);
         let team = Team::new(2);
         let team = &team;
         let units = AtomicUsize::new(0);
