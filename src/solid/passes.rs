@@ -531,8 +531,22 @@ pub(crate) fn face_stress(
                     let first = columns.clone().find(|&a| direct(a));
                     let last = columns.clone().rev().find(|&a| direct(a));
                     let mut n = 0;
-                    for a in columns.clone() {
-                        if direct(a) || weights[a] == 0.0 {
+                    // Faces with stress but not direct are few (where a wall or the
+                    // window's edge clips a stencil): eight at a time, a whole chunk
+                    // skipped without a branch per face where it holds none.
+                    let listed = |a: usize| flags[a] & INNER == 0 && weights[a] != 0.0;
+                    let chunks = columns
+                        .clone()
+                        .step_by(8)
+                        .map(|a| a..(a + 8).min(columns.end));
+                    let holds_any = |chunk: &std::ops::Range<usize>| {
+                        let (f, w) = (&flags[chunk.clone()], &weights[chunk.clone()]);
+                        f.iter()
+                            .zip(w)
+                            .fold(false, |any, (&f, &w)| any | ((f & INNER == 0) & (w != 0.0)))
+                    };
+                    for a in chunks.filter(holds_any).flatten() {
+                        if !listed(a) {
                             continue;
                         }
                         let (ai, bi) = (a as isize, b as isize);
@@ -656,16 +670,19 @@ pub(crate) fn face_stress(
                     // NaN; those listed above keep theirs.
                     let flags = &flags[first..=last];
                     let weights = &weights[first..=last];
-                    for q in 0..3 {
-                        let o = &mut out[q][local + first..local + last + 1];
-                        for (((o, &s), &weight), &f) in o
-                            .iter_mut()
-                            .zip(&run_stress[q][..len])
-                            .zip(weights)
-                            .zip(flags)
-                        {
-                            let direct = f & INNER != 0 && weight != 0.0;
-                            *o = if direct { weight * s } else { *o };
+                    let [o0, o1, o2] = out
+                        .each_mut()
+                        .map(|o| &mut o[local + first..local + last + 1]);
+                    let [r0, r1, r2] = run_stress.each_ref().map(|r| &r[..len]);
+                    for f in 0..len {
+                        let (weight, flag) = (weights[f], flags[f]);
+                        let direct = flag & INNER != 0 && weight != 0.0;
+                        for (o, r) in [
+                            (&mut o0[f], r0[f]),
+                            (&mut o1[f], r1[f]),
+                            (&mut o2[f], r2[f]),
+                        ] {
+                            *o = if direct { weight * r } else { *o };
                         }
                     }
                 }
@@ -890,18 +907,24 @@ mod tests {
         }
     }
 
-    #[test]
-    fn every_face_is_the_reference_stress_of_its_block_weighted_by_h() {
-        // A disc of d's layers in a window, a smooth non-rigid d: each face the pass
-        // stores must be x/y_face_gradient + cauchy_stress of its block, times H of its
-        // mean φ; every other face 0.
-        let (w, h, radius) = (24, 22, 6.3);
+    /// A disc of d's layers centred at `centre` in a `w × h` window whose edges `walls`
+    /// (left, right, bottom, top) lie on walls, a smooth non-rigid d: each face the pass
+    /// stores must be x/y_face_gradient + cauchy_stress of its block, times H of its mean
+    /// φ, with a block row beyond a wall extrapolated linearly from the two inside
+    /// (SPEC §4); every other face 0. Returns how many faces carry stress, and how many
+    /// of those have a row beyond a wall.
+    fn faces_against_the_reference(
+        centre: (f64, f64),
+        (w, h): (usize, usize),
+        walls: [bool; 4],
+    ) -> (usize, usize) {
+        let radius = 6.3;
         let layers = 5;
         let mut layer = vec![NO_LAYER; w * h];
         let mut phi = vec![f64::INFINITY; w * h];
         let mut d = [vec![0.0; w * h], vec![0.0; w * h]];
         for k in 0..w * h {
-            let (x, y) = ((k % w) as f64 - 11.7, (k / w) as f64 - 10.2);
+            let (x, y) = ((k % w) as f64 - centre.0, (k / w) as f64 - centre.1);
             let p = x.hypot(y) - radius;
             if p < layers as f64 {
                 layer[k] = p.max(0.0).ceil() as u8;
@@ -930,7 +953,7 @@ mod tests {
             blur: 1.5,
             material,
             kept: [0..w, 0..h],
-            walls: [false; 4],
+            walls,
             spans: &spans,
         };
         let mut sx: [Vec<f64>; 3] = std::array::from_fn(|_| vec![f64::NAN; w * h]);
@@ -941,35 +964,64 @@ mod tests {
             face_stress(&Team::new(1), view, &inputs, [x0, x1, x2], [y0, y1, y2])
                 .expect("the band covers every stressed face");
         }
-        let mut stressed = 0;
+        let (mut stressed, mut walled) = (0, 0);
         for (x_face, out) in [(true, &sx), (false, &sy)] {
-            for b in 1..h - 1 {
-                for a in 1..w - 1 {
+            for b in 0..h {
+                for a in 0..w {
                     let k = b * w + a;
-                    let p = if x_face { k - 1 } else { k - w };
-                    let weight = smoothed_heaviside(0.5 * (phi[k] + phi[p]), 1.5);
-                    let expected = if weight > 0.0 {
-                        stressed += 1;
-                        let block = |c: usize| -> [[f64; 2]; 3] {
-                            std::array::from_fn(|r| {
-                                std::array::from_fn(|q| {
-                                    let (na, nb) = if x_face {
-                                        (a - 1 + q, b - 1 + r)
-                                    } else {
-                                        (a - 1 + r, b - 1 + q)
-                                    };
-                                    d[c][nb * w + na]
-                                })
-                            })
-                        };
-                        let g = if x_face {
-                            x_face_gradient(block(0), block(1))
-                        } else {
-                            y_face_gradient(block(0), block(1))
-                        };
-                        lbrmt_kernels::stress::cauchy_stress(g, material).map(|v| weight * v)
+                    // A face's first node lies across it, in the window (no face before
+                    // the first column or row).
+                    let expected = match if x_face {
+                        a.checked_sub(1)
                     } else {
-                        [0.0; 3]
+                        b.checked_sub(1)
+                    } {
+                        None => [0.0; 3],
+                        Some(before) => {
+                            let p = if x_face {
+                                b * w + before
+                            } else {
+                                before * w + a
+                            };
+                            let weight = smoothed_heaviside(0.5 * (phi[k] + phi[p]), 1.5);
+                            if weight > 0.0 {
+                                stressed += 1;
+                                // Block row r, column q: node (a − 1 + q, b − 1 + r) of an
+                                // x-face, (a − 1 + r, b − 1 + q) of a y-face.
+                                let node = |c: usize, r: usize, q: usize| -> Option<f64> {
+                                    let (na, nb) = if x_face {
+                                        (a as isize - 1 + q as isize, b as isize - 1 + r as isize)
+                                    } else {
+                                        (a as isize - 1 + r as isize, b as isize - 1 + q as isize)
+                                    };
+                                    ((0..w as isize).contains(&na) && (0..h as isize).contains(&nb))
+                                        .then(|| d[c][nb as usize * w + na as usize])
+                                };
+                                let mut beyond = false;
+                                let block = |c: usize, beyond: &mut bool| -> [[f64; 2]; 3] {
+                                    std::array::from_fn(|r| {
+                                        std::array::from_fn(|q| {
+                                            node(c, r, q).unwrap_or_else(|| {
+                                                *beyond = true;
+                                                let far = node(c, 2 - r, q).expect("inside");
+                                                2.0 * node(c, 1, q).expect("inside") - far
+                                            })
+                                        })
+                                    })
+                                };
+                                let (bx, by) = (block(0, &mut beyond), block(1, &mut beyond));
+                                walled += usize::from(beyond);
+                                let g = if x_face {
+                                    x_face_gradient(bx, by)
+                                } else {
+                                    y_face_gradient(bx, by)
+                                };
+                                lbrmt_kernels::stress::cauchy_stress(g, material)
+                                    .map(|v| weight * v)
+                            } else {
+                                [0.0; 3]
+                            }
+                        }
                     };
                     let scale = expected.iter().fold(1e-300_f64, |m, v| m.max(v.abs()));
                     for q in 0..3 {
@@ -986,7 +1038,28 @@ mod tests {
                 }
             }
         }
-        assert!(stressed > 300, "{stressed} faces carry stress");
+        (stressed, walled)
+    }
+
+    #[test]
+    fn every_face_is_the_reference_stress_of_its_block_weighted_by_h() {
+        let (stressed, walled) = faces_against_the_reference((11.7, 10.2), (24, 22), [false; 4]);
+        assert!(
+            stressed > 300 && walled == 0,
+            "{stressed} faces carry stress, {walled} walled"
+        );
+    }
+
+    #[test]
+    fn faces_against_a_wall_extrapolate_the_row_beyond_it() {
+        // The disc cut by a wall along the window's bottom edge: the x-faces of the first
+        // row have no d below them (the faces listed apart from the lanes' runs).
+        let (stressed, walled) =
+            faces_against_the_reference((11.7, 2.4), (24, 14), [false, false, true, false]);
+        assert!(
+            stressed > 200 && walled >= 10,
+            "{stressed} faces carry stress, {walled} walled"
+        );
     }
 
     #[test]
