@@ -471,220 +471,13 @@ pub(crate) fn face_stress(
     for_rows(team, w, h, [a0, a1, a2, b0, b1, b2], |rows, parts| {
         let [x0, x1, x2, y0, y1, y2] = parts;
         let mut outs = [[x0, x1, x2], [y0, y1, y2]];
-        // Per row, every face's H, and whether its node's whole 3 × 3 block has d: then
-        // its ∇d comes straight from the arrays, in one run over the row from the first
-        // such face to the last, all in lanes. The others that carry stress, at the
-        // band's edge, are listed with their ∇d.
         FACE_SCRATCH.with_borrow_mut(|scratch| {
             scratch.fit(w);
-            let FaceScratch {
-                weights,
-                faces,
-                grad,
-                run,
-                stress,
-                run_stress,
-            } = scratch;
-            let [dx, dy] = view.d;
             for b in rows.clone() {
-                let local = (b - rows.start) * w;
-                for out in outs.iter_mut() {
-                    for o in out.iter_mut() {
-                        o[local..local + w].fill(0.0);
-                    }
-                }
-                if !inputs.kept[1].contains(&b) {
-                    continue;
-                }
+                let local = (b - rows.start) * w..(b - rows.start + 1) * w;
                 for (x_face, out) in [true, false].into_iter().zip(outs.iter_mut()) {
-                    let (across, along) = if x_face { (1, w) } else { (w, 1) };
-                    if !x_face && b == 0 {
-                        continue;
-                    }
-                    // Both of a face's nodes must have d: at the x-faces, a − 1 and a in the
-                    // row's span; at the y-faces, a in this row's span and the one below.
-                    let span = &inputs.spans[b];
-                    let columns = if x_face {
-                        span.start + 1..span.end
-                    } else {
-                        let below = &inputs.spans[b - 1];
-                        span.start.max(below.start)..span.end.min(below.end)
-                    };
-                    let columns = columns.start.max(inputs.kept[0].start)
-                        ..columns.end.min(inputs.kept[0].end);
-                    if columns.is_empty() {
-                        continue;
-                    }
-                    let row = b * w..(b + 1) * w;
-                    // A face's first node lies `across` before its second (columns.start ≥ 1
-                    // at x-faces, b ≥ 1 at y-faces).
-                    let k0 = row.start + columns.start;
-                    let here = &inputs.phi[k0..k0 + columns.len()];
-                    let behind = &inputs.phi[k0 - across..k0 - across + columns.len()];
-                    for ((weight, &p), &q) in
-                        weights[columns.clone()].iter_mut().zip(here).zip(behind)
-                    {
-                        *weight = smoothed_heaviside(0.5 * (p + q), inputs.blur);
-                    }
-                    let flags = &view.flags[row.clone()];
-                    let direct = |a: usize| flags[a] & INNER != 0 && weights[a] != 0.0;
-                    let first = columns.clone().find(|&a| direct(a));
-                    let last = columns.clone().rev().find(|&a| direct(a));
-                    let mut n = 0;
-                    // Faces with stress but not direct are few (where a wall or the
-                    // window's edge clips a stencil): eight at a time, a whole chunk
-                    // skipped without a branch per face where it holds none.
-                    let listed = |a: usize| flags[a] & INNER == 0 && weights[a] != 0.0;
-                    let chunks = columns
-                        .clone()
-                        .step_by(8)
-                        .map(|a| a..(a + 8).min(columns.end));
-                    let holds_any = |chunk: &std::ops::Range<usize>| {
-                        let (f, w) = (&flags[chunk.clone()], &weights[chunk.clone()]);
-                        f.iter()
-                            .zip(w)
-                            .fold(false, |any, (&f, &w)| any | ((f & INNER == 0) & (w != 0.0)))
-                    };
-                    for a in chunks.filter(holds_any).flatten() {
-                        if !listed(a) {
-                            continue;
-                        }
-                        let (ai, bi) = (a as isize, b as isize);
-                        let k = b * w + a;
-                        if view.layer[k] == NO_LAYER || view.layer[k - across] == NO_LAYER {
-                            continue;
-                        }
-                        // Rows r = 0, 1, 2 of a block are tangential offsets −1, 0, 1. A row
-                        // beyond a wall (no d in the halo, SPEC §4) is extrapolated linearly
-                        // from the two inside, which makes the tangential difference there
-                        // one-sided.
-                        let beyond_wall = |na: isize, nb: isize| {
-                            if x_face {
-                                (nb < 0 && inputs.walls[2]) || (nb >= h as isize && inputs.walls[3])
-                            } else {
-                                (na < 0 && inputs.walls[0]) || (na >= w as isize && inputs.walls[1])
-                            }
-                        };
-                        let block = |c: usize| -> Option<[[f64; 2]; 3]> {
-                            let mut block = [[0.0; 2]; 3];
-                            let mut walled = None;
-                            for (r, row) in block.iter_mut().enumerate() {
-                                for (k2, v) in row.iter_mut().enumerate() {
-                                    let (na, nb) = if x_face {
-                                        (ai - 1 + k2 as isize, bi - 1 + r as isize)
-                                    } else {
-                                        (ai - 1 + r as isize, bi - 1 + k2 as isize)
-                                    };
-                                    if !view.has(na, nb) {
-                                        if r != 1 && beyond_wall(na, nb) {
-                                            walled = Some(r);
-                                            continue;
-                                        }
-                                        return None;
-                                    }
-                                    *v = view.d[c][nb as usize * w + na as usize];
-                                }
-                            }
-                            if let Some(r) = walled {
-                                for k2 in 0..2 {
-                                    block[r][k2] = 2.0 * block[1][k2] - block[2 - r][k2];
-                                }
-                            }
-                            Some(block)
-                        };
-                        let (Some(bx), Some(by)) = (block(0), block(1)) else {
-                            failure
-                                .lock()
-                                .expect("a failure is stored whole")
-                                .get_or_insert((ai, bi));
-                            continue;
-                        };
-                        let g = if x_face {
-                            x_face_gradient(bx, by)
-                        } else {
-                            y_face_gradient(bx, by)
-                        };
-                        for q in 0..4 {
-                            grad[q][n] = g[q];
-                        }
-                        faces[n] = (a, weights[a]);
-                        n += 1;
-                    }
-                    let [s0, s1, s2] = &mut *stress;
-                    stress_faces(
-                        Width::X8,
-                        [&grad[0][..n], &grad[1][..n], &grad[2][..n], &grad[3][..n]],
-                        [&mut s0[..n], &mut s1[..n], &mut s2[..n]],
-                        inputs.material,
-                    );
-                    for (f, &(a, weight)) in faces[..n].iter().enumerate() {
-                        for q in 0..3 {
-                            out[q][local + a] = weight * stress[q][f];
-                        }
-                    }
-                    let (Some(first), Some(last)) = (first, last) else {
-                        continue;
-                    };
-                    // Every node from `first` to `last` lies at least one from the window's
-                    // edges (the run's ends have whole 3 × 3 blocks), so the stencils of the
-                    // faces between, direct or not, stay in the arrays; only the direct
-                    // ones' stress is kept.
-                    let len = last + 1 - first;
-                    let at = |offset: isize| {
-                        let start = (b * w + first).wrapping_add_signed(offset);
-                        start..start + len
-                    };
-                    let (up, down) = (along as isize, -(along as isize));
-                    let behind = -(across as isize);
-                    for (c, d) in [dx, dy].into_iter().enumerate() {
-                        let (here, back) = (&d[at(0)], &d[at(behind)]);
-                        let (here_up, back_up) = (&d[at(up)], &d[at(behind + up)]);
-                        let (here_down, back_down) = (&d[at(down)], &d[at(behind + down)]);
-                        let (normal, tangential) = if x_face {
-                            (2 * c, 2 * c + 1)
-                        } else {
-                            (2 * c + 1, 2 * c)
-                        };
-                        for (g, (h, p)) in run[normal][..len].iter_mut().zip(here.iter().zip(back))
-                        {
-                            *g = h - p;
-                        }
-                        for (f, g) in run[tangential][..len].iter_mut().enumerate() {
-                            *g = (here_up[f] + back_up[f] - here_down[f] - back_down[f]) / 4.0;
-                        }
-                    }
-                    let [s0, s1, s2] = &mut *run_stress;
-                    stress_faces(
-                        Width::X8,
-                        [
-                            &run[0][..len],
-                            &run[1][..len],
-                            &run[2][..len],
-                            &run[3][..len],
-                        ],
-                        [&mut s0[..len], &mut s1[..len], &mut s2[..len]],
-                        inputs.material,
-                    );
-                    // A select, not a product with H: a face between two direct ones may
-                    // have a stencil without d, or a folded one, and so any stress, even
-                    // NaN; those listed above keep theirs.
-                    let flags = &flags[first..=last];
-                    let weights = &weights[first..=last];
-                    let [o0, o1, o2] = out
-                        .each_mut()
-                        .map(|o| &mut o[local + first..local + last + 1]);
-                    let [r0, r1, r2] = run_stress.each_ref().map(|r| &r[..len]);
-                    for f in 0..len {
-                        let (weight, flag) = (weights[f], flags[f]);
-                        let direct = flag & INNER != 0 && weight != 0.0;
-                        for (o, r) in [
-                            (&mut o0[f], r0[f]),
-                            (&mut o1[f], r1[f]),
-                            (&mut o2[f], r2[f]),
-                        ] {
-                            *o = if direct { weight * r } else { *o };
-                        }
-                    }
+                    let mut row = out.each_mut().map(|o| &mut o[local.clone()]);
+                    face_row((&view, inputs), b, x_face, &mut row, scratch, &failure);
                 }
             }
         });
@@ -695,51 +488,330 @@ pub(crate) fn face_stress(
     }
 }
 
+/// Hσ at the x-faces (a − ½, b) of row b (`x_face`) or its y-faces (a, b − ½), stored
+/// at a, into `out` (a row each of σ_xx, σ_xy, σ_yy): where a face's nodes both have d
+/// and its H is positive; 0 at the others. A node whose face carries stress but whose
+/// stencil leaves the band goes into `failure`.
+///
+/// Every face's H, and whether its node's whole 3 × 3 block has d: then its ∇d comes
+/// straight from the arrays, in one run over the row from the first such face to the
+/// last, all in lanes. The others that carry stress, at the band's edge, are listed with
+/// their ∇d.
+fn face_row(
+    (view, inputs): (&View, &FaceInputs),
+    b: usize,
+    x_face: bool,
+    out: &mut [&mut [f64]; 3],
+    scratch: &mut FaceScratch,
+    failure: &Mutex<Option<(isize, isize)>>,
+) {
+    let (w, h) = (view.w, view.h);
+    let FaceScratch {
+        weights,
+        faces,
+        grad,
+        run,
+        stress,
+        run_stress,
+    } = scratch;
+    let [dx, dy] = view.d;
+    for o in out.iter_mut() {
+        o.fill(0.0);
+    }
+    if !inputs.kept[1].contains(&b) {
+        return;
+    }
+    let (across, along) = if x_face { (1, w) } else { (w, 1) };
+    if !x_face && b == 0 {
+        return;
+    }
+    // Both of a face's nodes must have d: at the x-faces, a − 1 and a in the
+    // row's span; at the y-faces, a in this row's span and the one below.
+    let span = &inputs.spans[b];
+    let columns = if x_face {
+        span.start + 1..span.end
+    } else {
+        let below = &inputs.spans[b - 1];
+        span.start.max(below.start)..span.end.min(below.end)
+    };
+    let columns = columns.start.max(inputs.kept[0].start)..columns.end.min(inputs.kept[0].end);
+    if columns.is_empty() {
+        return;
+    }
+    let row = b * w..(b + 1) * w;
+    // A face's first node lies `across` before its second (columns.start ≥ 1
+    // at x-faces, b ≥ 1 at y-faces).
+    let k0 = row.start + columns.start;
+    let here = &inputs.phi[k0..k0 + columns.len()];
+    let behind = &inputs.phi[k0 - across..k0 - across + columns.len()];
+    for ((weight, &p), &q) in weights[columns.clone()].iter_mut().zip(here).zip(behind) {
+        *weight = smoothed_heaviside(0.5 * (p + q), inputs.blur);
+    }
+    let flags = &view.flags[row.clone()];
+    let direct = |a: usize| flags[a] & INNER != 0 && weights[a] != 0.0;
+    let first = columns.clone().find(|&a| direct(a));
+    let last = columns.clone().rev().find(|&a| direct(a));
+    let mut n = 0;
+    // Faces with stress but not direct are few (where a wall or the
+    // window's edge clips a stencil): eight at a time, a whole chunk
+    // skipped without a branch per face where it holds none.
+    let listed = |a: usize| flags[a] & INNER == 0 && weights[a] != 0.0;
+    let chunks = columns
+        .clone()
+        .step_by(8)
+        .map(|a| a..(a + 8).min(columns.end));
+    let holds_any = |chunk: &std::ops::Range<usize>| {
+        let (f, w) = (&flags[chunk.clone()], &weights[chunk.clone()]);
+        f.iter()
+            .zip(w)
+            .fold(false, |any, (&f, &w)| any | ((f & INNER == 0) & (w != 0.0)))
+    };
+    for a in chunks.filter(holds_any).flatten() {
+        if !listed(a) {
+            continue;
+        }
+        let (ai, bi) = (a as isize, b as isize);
+        let k = b * w + a;
+        if view.layer[k] == NO_LAYER || view.layer[k - across] == NO_LAYER {
+            continue;
+        }
+        // Rows r = 0, 1, 2 of a block are tangential offsets −1, 0, 1. A row
+        // beyond a wall (no d in the halo, SPEC §4) is extrapolated linearly
+        // from the two inside, which makes the tangential difference there
+        // one-sided.
+        let beyond_wall = |na: isize, nb: isize| {
+            if x_face {
+                (nb < 0 && inputs.walls[2]) || (nb >= h as isize && inputs.walls[3])
+            } else {
+                (na < 0 && inputs.walls[0]) || (na >= w as isize && inputs.walls[1])
+            }
+        };
+        let block = |c: usize| -> Option<[[f64; 2]; 3]> {
+            let mut block = [[0.0; 2]; 3];
+            let mut walled = None;
+            for (r, row) in block.iter_mut().enumerate() {
+                for (k2, v) in row.iter_mut().enumerate() {
+                    let (na, nb) = if x_face {
+                        (ai - 1 + k2 as isize, bi - 1 + r as isize)
+                    } else {
+                        (ai - 1 + r as isize, bi - 1 + k2 as isize)
+                    };
+                    if !view.has(na, nb) {
+                        if r != 1 && beyond_wall(na, nb) {
+                            walled = Some(r);
+                            continue;
+                        }
+                        return None;
+                    }
+                    *v = view.d[c][nb as usize * w + na as usize];
+                }
+            }
+            if let Some(r) = walled {
+                for k2 in 0..2 {
+                    block[r][k2] = 2.0 * block[1][k2] - block[2 - r][k2];
+                }
+            }
+            Some(block)
+        };
+        let (Some(bx), Some(by)) = (block(0), block(1)) else {
+            failure
+                .lock()
+                .expect("a failure is stored whole")
+                .get_or_insert((ai, bi));
+            continue;
+        };
+        let g = if x_face {
+            x_face_gradient(bx, by)
+        } else {
+            y_face_gradient(bx, by)
+        };
+        for q in 0..4 {
+            grad[q][n] = g[q];
+        }
+        faces[n] = (a, weights[a]);
+        n += 1;
+    }
+    let [s0, s1, s2] = &mut *stress;
+    stress_faces(
+        Width::X8,
+        [&grad[0][..n], &grad[1][..n], &grad[2][..n], &grad[3][..n]],
+        [&mut s0[..n], &mut s1[..n], &mut s2[..n]],
+        inputs.material,
+    );
+    for (f, &(a, weight)) in faces[..n].iter().enumerate() {
+        for q in 0..3 {
+            out[q][a] = weight * stress[q][f];
+        }
+    }
+    let (Some(first), Some(last)) = (first, last) else {
+        return;
+    };
+    // Every node from `first` to `last` lies at least one from the window's
+    // edges (the run's ends have whole 3 × 3 blocks), so the stencils of the
+    // faces between, direct or not, stay in the arrays; only the direct
+    // ones' stress is kept.
+    let len = last + 1 - first;
+    let at = |offset: isize| {
+        let start = (b * w + first).wrapping_add_signed(offset);
+        start..start + len
+    };
+    let (up, down) = (along as isize, -(along as isize));
+    let behind = -(across as isize);
+    for (c, d) in [dx, dy].into_iter().enumerate() {
+        let (here, back) = (&d[at(0)], &d[at(behind)]);
+        let (here_up, back_up) = (&d[at(up)], &d[at(behind + up)]);
+        let (here_down, back_down) = (&d[at(down)], &d[at(behind + down)]);
+        let (normal, tangential) = if x_face {
+            (2 * c, 2 * c + 1)
+        } else {
+            (2 * c + 1, 2 * c)
+        };
+        for (g, (h, p)) in run[normal][..len].iter_mut().zip(here.iter().zip(back)) {
+            *g = h - p;
+        }
+        for (f, g) in run[tangential][..len].iter_mut().enumerate() {
+            *g = (here_up[f] + back_up[f] - here_down[f] - back_down[f]) / 4.0;
+        }
+    }
+    let [s0, s1, s2] = &mut *run_stress;
+    stress_faces(
+        Width::X8,
+        [
+            &run[0][..len],
+            &run[1][..len],
+            &run[2][..len],
+            &run[3][..len],
+        ],
+        [&mut s0[..len], &mut s1[..len], &mut s2[..len]],
+        inputs.material,
+    );
+    // A select, not a product with H: a face between two direct ones may
+    // have a stencil without d, or a folded one, and so any stress, even
+    // NaN; those listed above keep theirs.
+    let flags = &flags[first..=last];
+    let weights = &weights[first..=last];
+    let [o0, o1, o2] = out.each_mut().map(|o| &mut o[first..last + 1]);
+    let [r0, r1, r2] = run_stress.each_ref().map(|r| &r[..len]);
+    for f in 0..len {
+        let (weight, flag) = (weights[f], flags[f]);
+        let direct = flag & INNER != 0 && weight != 0.0;
+        for (o, r) in [
+            (&mut o0[f], r0[f]),
+            (&mut o1[f], r1[f]),
+            (&mut o2[f], r2[f]),
+        ] {
+            *o = if direct { weight * r } else { *o };
+        }
+    }
+}
+
 /// ∇·(Hσ) plus `extra(k)` (thesis Eq. 2.17) into `out` at the nodes of each row's span
-/// ([`row_spans`]); beyond them every face is 0 and so is `extra`, and `out` is left
-/// as it was.
-pub(crate) fn divergence(
+/// ([`row_spans`]), from the faces as [`face_stress`] computes them; beyond the spans
+/// every face is 0 and so is `extra`, and `out` is left as it was.
+///
+/// Row by row: a row's x-faces and the y-faces below and above it go into row buffers
+/// that stay in the core's first-level cache, and its force follows at once, instead of
+/// the six face arrays of the window being written and read back (~0.5 MB a step on
+/// `cavity-disc`, from the third-level cache after the fluid's rows have passed).
+pub(crate) fn face_force(
     team: &Team,
-    (w, h): (usize, usize),
-    spans: &[std::ops::Range<usize>],
-    sx: [&[f64]; 3],
-    sy: [&[f64]; 3],
+    view: View,
+    inputs: &FaceInputs,
     extra: impl Fn(usize) -> [f64; 2] + Sync,
     out: [&mut [f64]; 2],
-) {
-    // Whole spans per operation, so that the differences vectorise; each node still sums
-    // ((right − left) + up) − down + extra in that order. Faces beyond the window are 0.
+) -> Result<(), (isize, isize)> {
+    let (w, h) = (view.w, view.h);
+    let failure = Mutex::new(None);
     for_rows(team, w, h, out, |rows, [fx, fy]| {
-        for b in rows.clone() {
-            let span = spans[b].clone();
-            let (row, local) = (b * w..(b + 1) * w, (b - rows.start) * w);
-            let out = [&mut fx[local..local + w], &mut fy[local..local + w]];
-            for (c, o) in out.into_iter().enumerate() {
-                let (across, below) = (&sx[c][row.clone()], &sy[c + 1][row.clone()]);
-                for a in span.clone() {
-                    let right = if a + 1 < w { across[a + 1] } else { 0.0 };
-                    o[a] = right - across[a];
+        FACE_SCRATCH.with_borrow_mut(|scratch| {
+            scratch.fit(w);
+            ROW_FACES.with_borrow_mut(|buffer| {
+                buffer.clear();
+                buffer.resize(9 * w, 0.0);
+                let [x_faces, mut y_below, mut y_above] = {
+                    let mut rows = buffer.chunks_exact_mut(3 * w);
+                    [(); 3].map(|_| {
+                        let mut parts = rows.next().expect("nine rows").chunks_exact_mut(w);
+                        [(); 3].map(|_| parts.next().expect("three components"))
+                    })
+                };
+                let mut x_faces = x_faces;
+                let faces = |b: usize,
+                             x_face: bool,
+                             row: &mut [&mut [f64]; 3],
+                             scratch: &mut FaceScratch| {
+                    face_row((&view, inputs), b, x_face, row, scratch, &failure)
+                };
+                faces(rows.start, false, &mut y_below, scratch);
+                for b in rows.clone() {
+                    faces(b, true, &mut x_faces, scratch);
+                    let above = if b + 1 < h {
+                        faces(b + 1, false, &mut y_above, scratch);
+                        Some(&y_above)
+                    } else {
+                        None
+                    };
+                    let local = (b - rows.start) * w..(b - rows.start + 1) * w;
+                    divergence_row(
+                        (b, w, inputs.spans[b].clone()),
+                        (&x_faces, &y_below, above),
+                        &extra,
+                        [&mut fx[local.clone()], &mut fy[local]],
+                    );
+                    std::mem::swap(&mut y_below, &mut y_above);
                 }
-                let o = &mut o[span.clone()];
-                if b + 1 < h {
-                    let above = &sy[c + 1][row.start + w..row.end + w];
-                    for (o, &v) in o.iter_mut().zip(&above[span.clone()]) {
-                        *o += v;
-                    }
-                } else {
-                    o.iter_mut().for_each(|o| *o += 0.0);
-                }
-                for (o, &v) in o.iter_mut().zip(&below[span.clone()]) {
-                    *o -= v;
-                }
-            }
-            for a in span {
-                let e = extra(row.start + a);
-                fx[local + a] += e[0];
-                fy[local + a] += e[1];
-            }
-        }
+            });
+        });
     });
+    match failure.into_inner().expect("a failure is stored whole") {
+        Some(node) => Err(node),
+        None => Ok(()),
+    }
+}
+
+thread_local! {
+    /// [`face_force`]'s rows of faces: x-faces of a row, y-faces below it and above it.
+    static ROW_FACES: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// A row of faces' σ_xx, σ_xy and σ_yy.
+type FaceRow<'a> = [&'a mut [f64]; 3];
+
+/// The force of row `b` (its `span`) into `out` from its x-faces and the y-faces below
+/// and above it (`None` at the window's top: 0). Whole spans per operation, so that the
+/// differences vectorise; each node still sums ((right − left) + up) − down + extra in
+/// that order. Faces beyond the window are 0.
+fn divergence_row(
+    (b, w, span): (usize, usize, std::ops::Range<usize>),
+    (across, below, above): (&FaceRow, &FaceRow, Option<&FaceRow>),
+    extra: &impl Fn(usize) -> [f64; 2],
+    out: [&mut [f64]; 2],
+) {
+    let [fx, fy] = out;
+    for (c, o) in [&mut *fx, &mut *fy].into_iter().enumerate() {
+        let (across, below) = (&across[c][..w], &below[c + 1][..w]);
+        for a in span.clone() {
+            let right = if a + 1 < w { across[a + 1] } else { 0.0 };
+            o[a] = right - across[a];
+        }
+        let o = &mut o[span.clone()];
+        match above {
+            Some(above) => {
+                for (o, &v) in o.iter_mut().zip(&above[c + 1][span.clone()]) {
+                    *o += v;
+                }
+            }
+            None => o.iter_mut().for_each(|o| *o += 0.0),
+        }
+        for (o, &v) in o.iter_mut().zip(&below[span.clone()]) {
+            *o -= v;
+        }
+    }
+    for a in span {
+        let e = extra(b * w + a);
+        fx[a] += e[0];
+        fy[a] += e[1];
+    }
 }
 
 #[cfg(test)]
@@ -911,8 +983,8 @@ mod tests {
     /// (left, right, bottom, top) lie on walls, a smooth non-rigid d: each face the pass
     /// stores must be x/y_face_gradient + cauchy_stress of its block, times H of its mean
     /// φ, with a block row beyond a wall extrapolated linearly from the two inside
-    /// (SPEC §4); every other face 0. Returns how many faces carry stress, and how many
-    /// of those have a row beyond a wall.
+    /// (SPEC §4); every other face 0; and [`face_force`] their divergence. Returns how
+    /// many faces carry stress, and how many of those have a row beyond a wall.
     fn faces_against_the_reference(
         centre: (f64, f64),
         (w, h): (usize, usize),
@@ -963,6 +1035,34 @@ mod tests {
             let [y0, y1, y2] = &mut sy;
             face_stress(&Team::new(1), view, &inputs, [x0, x1, x2], [y0, y1, y2])
                 .expect("the band covers every stressed face");
+        }
+        // The fused pass's force: ((right − left) + up) − down + extra of those faces at
+        // every node of a row's span, bit for bit, and the rest left as it was.
+        let extra = |k: usize| [1e-7 * k as f64, -2e-7 * (k % 7) as f64];
+        let (mut fx, mut fy) = (vec![7.0; w * h], vec![7.0; w * h]);
+        face_force(&Team::new(1), view, &inputs, extra, [&mut fx, &mut fy])
+            .expect("the band covers every stressed face");
+        for b in 0..h {
+            for a in 0..w {
+                let k = b * w + a;
+                let expected = if spans[b].contains(&a) {
+                    let right = |c: usize| if a + 1 < w { sx[c][k + 1] } else { 0.0 };
+                    let up = |c: usize| if b + 1 < h { sy[c][k + w] } else { 0.0 };
+                    let e = extra(k);
+                    [
+                        ((right(0) - sx[0][k]) + up(1)) - sy[1][k] + e[0],
+                        ((right(1) - sx[1][k]) + up(2)) - sy[2][k] + e[1],
+                    ]
+                } else {
+                    [7.0; 2]
+                };
+                assert_eq!(
+                    [fx[k].to_bits(), fy[k].to_bits()],
+                    expected.map(f64::to_bits),
+                    "force at ({a}, {b}): {:?} vs {expected:?}",
+                    [fx[k], fy[k]]
+                );
+            }
         }
         let (mut stressed, mut walled) = (0, 0);
         for (x_face, out) in [(true, &sx), (false, &sy)] {

@@ -12,7 +12,7 @@
 use super::band::{self, NO_LAYER};
 use super::coupling::FILTER;
 use super::passes::{
-    FaceInputs, LAST_ADVECTED_LAYER, LAST_PREDICTED_LAYER, View, divergence, face_stress,
+    FaceInputs, LAST_ADVECTED_LAYER, LAST_PREDICTED_LAYER, View, face_force, face_stress,
     first_stage, row_spans, second_stage, stencil_flags,
 };
 use super::phases::{Phase, timed};
@@ -147,8 +147,6 @@ struct Work {
     /// The stencils of the nodes that take the masked path, from the first Heun stage
     /// for the second.
     usable: Vec<u16>,
-    sx: [Vec<f64>; 3],
-    sy: [Vec<f64>; 3],
     force: [Vec<f64>; 2],
     flags: Vec<u8>,
     /// Scratch: the grid column of each column of the window or its ring (`None` beyond
@@ -835,9 +833,6 @@ impl WindowedBody {
             work.flags_current = true;
         }
         row_spans(&self.layer, w, &mut work.spans);
-        timed(Phase::FaceStress, || {
-            self.face_stress(team, &mut work.sx, &mut work.sy, &work.flags, &work.spans)
-        })?;
         let this = &*self;
         let anchor = self.anchor.map(|a| (a, a.angle(time).sin_cos()));
         // Driving force removed where the body is, the anchor's pull: per node.
@@ -886,19 +881,16 @@ impl WindowedBody {
             v.resize(w * h, 0.0);
         }
         let [wx, wy] = &mut work.force;
-        timed(Phase::Divergence, || {
-            divergence(
-                team,
-                (w, h),
-                &work.spans,
-                [&work.sx[0], &work.sx[1], &work.sx[2]],
-                [&work.sy[0], &work.sy[1], &work.sy[2]],
-                extra,
-                [wx, wy],
-            )
-        });
+        // The faces and their divergence in one pass (the phase timers count it as the
+        // face stress's).
+        let view = self.face_view(&work.flags);
+        let inputs = self.face_inputs(&work.spans);
+        let result = timed(Phase::FaceStress, || {
+            face_force(team, view, &inputs, extra, [wx, wy])
+        })
+        .map_err(|node| self.face_error(node));
         self.work = work;
-        Ok(())
+        result
     }
 
     /// Adds the force of [`WindowedBody::window_force`] to the grid's `f` at the nodes
@@ -1026,15 +1018,34 @@ impl WindowedBody {
         for v in sx.iter_mut().chain(sy.iter_mut()) {
             v.resize(w * h, 0.0);
         }
-        let view = View {
-            w,
-            h,
+        let inputs = self.face_inputs(spans);
+        let [x0, x1, x2] = sx;
+        let [y0, y1, y2] = sy;
+        face_stress(
+            team,
+            self.face_view(flags),
+            &inputs,
+            [x0, x1, x2],
+            [y0, y1, y2],
+        )
+        .map_err(|node| self.face_error(node))
+    }
+
+    /// The window's d, layers and `flags` as the face pass reads them.
+    fn face_view<'a>(&'a self, flags: &'a [u8]) -> View<'a> {
+        View {
+            w: self.size[0],
+            h: self.size[1],
             d: [&self.d[0], &self.d[1]],
             layer: &self.layer,
             flags,
-        };
+        }
+    }
+
+    /// What the face pass needs besides the window's d, with the rows' `spans`.
+    fn face_inputs<'a>(&'a self, spans: &'a [std::ops::Range<usize>]) -> FaceInputs<'a> {
         let images = SPAN_IMAGES as usize;
-        let inputs = FaceInputs {
+        FaceInputs {
             phi: &self.phi,
             blur: self.blur,
             material: self.material,
@@ -1049,18 +1060,19 @@ impl WindowedBody {
                     0..self.size[axis]
                 }
             }),
-        };
-        let [x0, x1, x2] = sx;
-        let [y0, y1, y2] = sy;
-        face_stress(team, view, &inputs, [x0, x1, x2], [y0, y1, y2]).map_err(|(a, b)| {
-            let (i, j) = (self.origin[0] + a, self.origin[1] + b);
-            solid_error(
-                self.index,
-                format!(
-                    "the face at node ({i}, {j}) carries stress but its stencil leaves the band: widen it (band_layers)"
-                ),
-            )
-        })
+        }
+    }
+
+    /// The error for window node `(a, b)`, whose face carries stress but whose stencil
+    /// leaves the band.
+    fn face_error(&self, (a, b): (isize, isize)) -> Error {
+        let (i, j) = (self.origin[0] + a, self.origin[1] + b);
+        solid_error(
+            self.index,
+            format!(
+                "the face at node ({i}, {j}) carries stress but its stencil leaves the band: widen it (band_layers)"
+            ),
+        )
     }
 
     /// Replaces the anchor.
