@@ -21,10 +21,9 @@ pub enum Phase {
     Follow,
     /// Stencil flags.
     Flags,
-    /// The H-weighted face stress.
+    /// The H-weighted face stress and its divergence, the anchor and the driving
+    /// force's removal (one pass).
     FaceStress,
-    /// Its divergence, the anchor and the driving force's removal.
-    Divergence,
     /// The force written to the grid.
     Scatter,
     /// The force set back to the driving force where the bodies set it last step.
@@ -47,7 +46,7 @@ pub enum Phase {
 
 impl Phase {
     /// Every phase.
-    pub const ALL: [Phase; 17] = [
+    pub const ALL: [Phase; 16] = [
         Phase::AdvectionVelocity,
         Phase::FirstStage,
         Phase::SecondStage,
@@ -56,7 +55,6 @@ impl Phase {
         Phase::Follow,
         Phase::Flags,
         Phase::FaceStress,
-        Phase::Divergence,
         Phase::Scatter,
         Phase::ForceReset,
         Phase::RowSplit,
