@@ -119,22 +119,32 @@ impl Team {
             job(0);
             return;
         }
-        // SAFETY: the reference is only read by members between the epoch increment below
-        // and their increment of `done`; this function does not return until `done`
-        // counts every helper, and it clears the slot before returning, so no member can
-        // reach `job` after its real lifetime ends.
+        // SAFETY: the reference is only read by members between the epoch store below
+        // and their increment of `done`; the guard below waits until `done` counts every
+        // helper and then clears the slot, on return and on unwinding from `job(0)`
+        // alike, so no member can reach `job` after its real lifetime ends.
         let erased: &'static Job =
             unsafe { std::mem::transmute::<&'a (dyn Fn(usize) + Sync + 'a), &'static Job>(job) };
+        struct Finish<'t>(&'t Team);
+        impl Drop for Finish<'_> {
+            fn drop(&mut self) {
+                let team = self.0;
+                crate::solid::phases::timed(crate::solid::phases::Phase::LeaderWaits, || {
+                    wait_until(|| team.done.load(Ordering::Acquire) == team.members - 1)
+                });
+                // A poisoned lock still guards the slot: its data is whole.
+                *team.job.lock().unwrap_or_else(|e| e.into_inner()) = None;
+            }
+        }
         self.done.store(0, Ordering::Relaxed);
         // Only the leader moves the epoch.
         let epoch = self.epoch.load(Ordering::Relaxed) + 1;
         *self.job.lock().expect("a team member panicked") = Some((epoch, erased));
         self.epoch.store(epoch, Ordering::Release);
-        job(0);
-        crate::solid::phases::timed(crate::solid::phases::Phase::LeaderWaits, || {
-            wait_until(|| self.done.load(Ordering::Acquire) == self.members - 1)
-        });
-        *self.job.lock().expect("a team member panicked") = None;
+        {
+            let _finish = Finish(self);
+            job(0);
+        }
         if let Some(payload) = self.panic.lock().expect("panics are stored whole").take() {
             std::panic::resume_unwind(payload);
         }
@@ -204,9 +214,9 @@ impl Team {
         }
         // SAFETY: helpers take the reference only under the slot's lock while it is set,
         // counting themselves in `joined`, and count themselves out in `left_open` after
-        // their last use of it; this function clears the slot under the lock and waits
-        // until `left_open` reaches `joined` before returning, so no member can reach
-        // `job` after its real lifetime ends.
+        // their last use of it; the guard below clears the slot under the lock and waits
+        // until `left_open` reaches `joined`, on return and on unwinding from `job(0)`
+        // alike, so no member can reach `job` after its real lifetime ends.
         let erased: &'static Job =
             unsafe { std::mem::transmute::<&'a (dyn Fn(usize) + Sync + 'a), &'static Job>(job) };
         {
@@ -223,15 +233,25 @@ impl Team {
             }
             self.epoch.store(epoch, Ordering::Release);
         }
-        job(0);
-        let joined = {
-            let mut open = self.open.lock().expect("a team member panicked");
-            open.job = None;
-            open.joined
-        };
-        crate::solid::phases::timed(crate::solid::phases::Phase::LeaderWaits, || {
-            wait_until(|| self.left_open.load(Ordering::Acquire) == joined)
-        });
+        struct Close<'t>(&'t Team);
+        impl Drop for Close<'_> {
+            fn drop(&mut self) {
+                let team = self.0;
+                // A poisoned lock still guards the slot: its data is whole.
+                let joined = {
+                    let mut open = team.open.lock().unwrap_or_else(|e| e.into_inner());
+                    open.job = None;
+                    open.joined
+                };
+                crate::solid::phases::timed(crate::solid::phases::Phase::LeaderWaits, || {
+                    wait_until(|| team.left_open.load(Ordering::Acquire) == joined)
+                });
+            }
+        }
+        {
+            let _close = Close(self);
+            job(0);
+        }
         if let Some(payload) = self.panic.lock().expect("panics are stored whole").take() {
             std::panic::resume_unwind(payload);
         }
@@ -524,5 +544,55 @@ mod tests {
             assert_eq!(m.load(Ordering::Relaxed), plain);
         }
         assert_eq!(by_helper.load(Ordering::Relaxed), plain);
+    }
+
+    #[test]
+    fn a_leader_panicking_in_a_job_first_waits_for_the_helper_to_leave_it() {
+        // The job borrows the leader's stack: unwinding past it while the helper still
+        // runs it would free what the helper reads.
+        let pool = pool(2);
+        let team = Team::new(2);
+        let team = &team;
+        for open in [false, true] {
+            let (entered, left) = (AtomicBool::new(false), AtomicBool::new(false));
+            let job = |m: usize| {
+                if m == 0 {
+                    let start = std::time::Instant::now();
+                    while !entered.load(Ordering::Acquire)
+                        && start.elapsed() < std::time::Duration::from_secs(5)
+                    {
+                        std::hint::spin_loop();
+                    }
+                    panic!("the leader fails");
+                }
+                entered.store(true, Ordering::Release);
+                std::thread::sleep(std::time::Duration::from_millis(200));
+                left.store(true, Ordering::Release);
+            };
+            // Read as soon as the leader's call unwinds, inside the scope (which would
+            // otherwise wait for the helper anyway).
+            let (result, left_by_then) = pool.scope(|s| {
+                s.spawn(move |_| team.serve(1));
+                let _dismiss = Dismiss(team);
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    if open {
+                        team.run_open(Join::Now, &job);
+                    } else {
+                        team.run(&job);
+                    }
+                }));
+                (result, left.load(Ordering::Acquire))
+            });
+            assert!(result.is_err(), "the leader's panic reaches the caller");
+            assert!(
+                entered.load(Ordering::Acquire),
+                "the helper joined (open: {open})"
+            );
+            assert!(
+                left_by_then,
+                "the leader unwound while the helper was in the job (open: {open})"
+            );
+            team.quit.store(false, Ordering::Release);
+        }
     }
 }
