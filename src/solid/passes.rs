@@ -726,16 +726,15 @@ pub(crate) fn face_force(
         FACE_SCRATCH.with_borrow_mut(|scratch| {
             scratch.fit(w);
             ROW_FACES.with_borrow_mut(|buffer| {
-                buffer.clear();
+                // Each row is written whole (by `face_row`) before it is read.
                 buffer.resize(9 * w, 0.0);
-                let [x_faces, mut y_below, mut y_above] = {
+                let [mut x_faces, mut y_below, mut y_above] = {
                     let mut rows = buffer.chunks_exact_mut(3 * w);
                     [(); 3].map(|_| {
                         let mut parts = rows.next().expect("nine rows").chunks_exact_mut(w);
                         [(); 3].map(|_| parts.next().expect("three components"))
                     })
                 };
-                let mut x_faces = x_faces;
                 let faces = |b: usize,
                              x_face: bool,
                              row: &mut [&mut [f64]; 3],
