@@ -438,7 +438,7 @@ impl Simulation {
     /// (streaming, then local); a step left over takes the two-buffer kernel of the same
     /// width, whose arithmetic is the same, so the bits do not depend on the split.
     fn advance(&mut self, team: &Team, n: u64) -> Result<()> {
-        let kernel = self.kernel();
+        let kernel = self.stepping_kernel();
         let mut left = n;
         while left > 0 {
             match kernel {
@@ -893,6 +893,24 @@ impl Simulation {
                 Specialisation::Field
             },
         })
+    }
+
+    /// [`Simulation::kernel`] as the steps run it. A kernel named in the configuration
+    /// reads its coefficients as named: `/field` per node even where they are the same
+    /// everywhere, which is what its benchmark measures. The one chosen here takes each
+    /// coefficient per row as the `/uniform` rows do, uniform wherever the grid has it
+    /// so and per node elsewhere, which computes the same numbers: a coupled run with
+    /// one τ then skips the per-node label look-up of ω (`examples/fsi_steps sheet` on 2
+    /// threads, four interleaved runs: a row's update 1 357–1 500 → 1 276–1 338 ns).
+    fn stepping_kernel(&self) -> Variant {
+        match self.kernel() {
+            Variant::Fused { width, stores, .. } if self.requested.is_none() => Variant::Fused {
+                width,
+                stores,
+                specialisation: Specialisation::Uniform,
+            },
+            kernel => kernel,
+        }
     }
 
     /// Worker threads.

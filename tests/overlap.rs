@@ -11,6 +11,12 @@ use lbrmt_kernels::d2q9::viscosity;
 /// A channel periodic along `axis` (walls across it), 40 wide and 120 long, driven
 /// along it, with its flow at the steady profile from the start.
 fn channel(kernel: &str, threads: usize, axis: usize) -> Simulation {
+    channel_with(Some(kernel), threads, axis, true)
+}
+
+/// [`channel`] with the kernel named or chosen by the simulation (`None`), and the disc
+/// with a τ of its own or the fluid's.
+fn channel_with(kernel: Option<&str>, threads: usize, axis: usize, own_tau: bool) -> Simulation {
     let (width, length, tau) = (40, 120, 0.8);
     let (nx, ny) = if axis == 0 {
         (length, width)
@@ -46,7 +52,7 @@ fn channel(kernel: &str, threads: usize, axis: usize) -> Simulation {
         center: at(95.0, 20.0),
         radius: 6.0,
     };
-    disc.tau = Some(1.1);
+    disc.tau = own_tau.then_some(1.1);
     let mut block = Body::whole_domain(1e-3, 3e-3);
     let [w, h] = at(8.0, 12.0);
     block.shape = BodyShape::Rectangle {
@@ -55,7 +61,7 @@ fn channel(kernel: &str, threads: usize, axis: usize) -> Simulation {
         height: h,
     };
     config.bodies = vec![disc, block];
-    config.kernel = Some(kernel.parse::<Variant>().expect("a known kernel"));
+    config.kernel = kernel.map(|k| k.parse::<Variant>().expect("a known kernel"));
     config.threads = Some(threads);
     let profile = |k: usize| {
         let c = if axis == 0 { k / nx } else { k % nx } as f64 + 0.5;
@@ -94,11 +100,13 @@ fn plain_and_overlapped_agree(axis: usize) {
         start[axis] + travelled > 120.0 && travelled > 25.0,
         "the disc moved only {travelled:.1} nodes ({start:?} → {end:?})"
     );
+    assert_same_bits(&plain, &overlapped, "the plain and the overlapped steps");
+}
+
+/// ρ, u and every body's d and φ are the same bits in both runs.
+fn assert_same_bits(a: &Simulation, b: &Simulation, what: &str) {
     let fields = |sim: &Simulation| [sim.rho().to_vec(), sim.ux().to_vec(), sim.uy().to_vec()];
-    assert!(
-        fields(&plain) == fields(&overlapped),
-        "ρ or u differ between the plain and the overlapped steps"
-    );
+    assert!(fields(a) == fields(b), "ρ or u differ between {what}");
     // Bit patterns, since the fields are NaN beyond the band.
     let body = |sim: &Simulation, k: usize| {
         let f = sim.body_fields(k).expect("a body with a shape");
@@ -107,8 +115,30 @@ fn plain_and_overlapped_agree(axis: usize) {
     };
     for k in 0..2 {
         assert!(
-            body(&plain, k) == body(&overlapped, k),
-            "body {k}'s d or φ differ between the plain and the overlapped steps"
+            body(a, k) == body(b, k),
+            "body {k}'s d or φ differ between {what}"
+        );
+    }
+}
+
+/// The kernel a coupled run chooses is `/field`, but its rows take ω as one number
+/// where every node has the same τ: the same bits as the named `/field` kernel, which
+/// looks ω up by each node's label; and with a body of its own τ, by label as well.
+#[test]
+fn the_chosen_kernel_gives_the_bits_of_the_named_field_kernel() {
+    for own_tau in [false, true] {
+        let mut chosen = channel_with(None, 2, 1, own_tau);
+        let mut named = channel_with(Some("fused-f64x8-aa/field"), 2, 1, own_tau);
+        assert_eq!(chosen.kernel(), named.kernel());
+        chosen.run(300);
+        named.run(300);
+        for sim in [&chosen, &named] {
+            assert!(sim.failure().is_none(), "{:?}", sim.failure());
+        }
+        assert_same_bits(
+            &chosen,
+            &named,
+            &format!("the chosen and the named kernel (own τ: {own_tau})"),
         );
     }
 }

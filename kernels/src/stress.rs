@@ -61,6 +61,45 @@ pub fn smoothed_heaviside(phi: f64, w: f64) -> f64 {
     0.5 * (1.0 - r - sin_pi(r) / std::f64::consts::PI)
 }
 
+/// `out[f] = smoothed_heaviside(½ (here[f] + behind[f]), w)`, bit for bit: the weights
+/// of a row of faces, each between the nodes `here[f]` and `behind[f]`.
+///
+/// Eight faces at a time. Where all eight lie beyond the blur (|φ| ≥ w, no division
+/// needed to tell), their weights are 0 or 1 without the division and the two sine
+/// polynomials that the general expression costs every face of a chunk: an interface
+/// crosses a row of faces in a few places only.
+///
+/// # Panics
+/// If `here` or `behind` is shorter than `out`.
+pub fn face_heavisides(here: &[f64], behind: &[f64], w: f64, out: &mut [f64]) {
+    const CHUNK: usize = 8;
+    let n = out.len();
+    let (here, behind) = (&here[..n], &behind[..n]);
+    let mut phi = [0.0; CHUNK];
+    for ((out, here), behind) in out
+        .chunks_mut(CHUNK)
+        .zip(here.chunks(CHUNK))
+        .zip(behind.chunks(CHUNK))
+    {
+        let phi = &mut phi[..out.len()];
+        for ((p, &h), &b) in phi.iter_mut().zip(here).zip(behind) {
+            *p = 0.5 * (h + b);
+        }
+        // |φ| ≥ w implies φ/w rounds to ±1 or beyond, where the general expression is
+        // exactly 0.5 (1 ∓ 1); NaN fails the test and takes the general path.
+        let beyond = phi.iter().fold(true, |all, p| all & (p.abs() >= w));
+        if beyond {
+            for (o, &p) in out.iter_mut().zip(phi.iter()) {
+                *o = if p >= w { 0.0 } else { 1.0 };
+            }
+        } else {
+            for (o, &p) in out.iter_mut().zip(phi.iter()) {
+                *o = smoothed_heaviside(p, w);
+            }
+        }
+    }
+}
+
 /// sin(π r) for |r| ≤ 1. A face pass evaluates it at every face near the interface,
 /// where libm's `sin` (with its general argument reduction) cost ~5 % of a `sheet`
 /// step. Here the reduction is exact: sin is odd, sin(π a) = sin(π (1 − a)) (the
@@ -341,6 +380,46 @@ mod tests {
             let slope =
                 (smoothed_heaviside(end + eps, w) - smoothed_heaviside(end - eps, w)) / (2.0 * eps);
             assert!(slope.abs() < 1e-5, "slope {slope} at {end}");
+        }
+    }
+
+    #[test]
+    fn face_heavisides_repeat_the_smoothed_heaviside_bit_for_bit() {
+        let w = BLUR_HALF_WIDTH;
+        // Runs that stay beyond the blur, cross it, and sit on or next to its ends, so
+        // that both paths of every chunk are taken; and φ = ±∞ and NaN.
+        let mut nodes = Vec::new();
+        for k in -400..=400 {
+            nodes.push(k as f64 * 0.0173);
+        }
+        for end in [-w, w] {
+            for m in -3i32..=3 {
+                let mut x = end;
+                for _ in 0..m.abs() {
+                    x = if m > 0 { x.next_up() } else { x.next_down() };
+                }
+                nodes.push(x);
+            }
+        }
+        nodes.extend([f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 3.0, -3.0, 2.5]);
+        nodes.extend(std::iter::repeat_n(-9.0, 20));
+        for shift in 0..3 {
+            let here = &nodes[shift..];
+            let behind = &nodes[..nodes.len() - shift];
+            let mut out = vec![0.5; here.len()];
+            face_heavisides(here, behind, w, &mut out);
+            let mut beyond = 0;
+            for (f, &o) in out.iter().enumerate() {
+                let phi = 0.5 * (here[f] + behind[f]);
+                beyond += usize::from(phi.abs() >= w);
+                let expected = smoothed_heaviside(phi, w);
+                assert_eq!(
+                    o.to_bits(),
+                    expected.to_bits(),
+                    "face {f}, φ {phi}: {o} vs {expected}"
+                );
+            }
+            assert!(beyond > 16, "the chunks beyond the blur are tested");
         }
     }
 

@@ -13,7 +13,7 @@ use crate::team::Team;
 use lbrmt_kernels::advect::{eno2_masked, rate_row_lanes};
 use lbrmt_kernels::fused::Width;
 use lbrmt_kernels::stress::{
-    Material, smoothed_heaviside, stress_faces, x_face_gradient, y_face_gradient,
+    Material, face_heavisides, stress_faces, x_face_gradient, y_face_gradient,
 };
 use std::sync::Mutex;
 
@@ -534,7 +534,25 @@ fn face_row(
         let below = &inputs.spans[b - 1];
         span.start.max(below.start)..span.end.min(below.end)
     };
-    let columns = columns.start.max(inputs.kept[0].start)..columns.end.min(inputs.kept[0].end);
+    // A face whose nodes both lie beyond the blur (φ ≥ w) has H = 0 and so no stress:
+    // the faces needed lie beside the nodes within it, a few layers short of the span
+    // on either side.
+    let within = if x_face {
+        let hot = blurred_columns(inputs, w, b);
+        hot.start..hot.end + usize::from(!hot.is_empty())
+    } else {
+        let (here, below) = (
+            blurred_columns(inputs, w, b),
+            blurred_columns(inputs, w, b - 1),
+        );
+        match (here.is_empty(), below.is_empty()) {
+            (true, _) => below,
+            (_, true) => here,
+            _ => here.start.min(below.start)..here.end.max(below.end),
+        }
+    };
+    let columns = columns.start.max(inputs.kept[0].start).max(within.start)
+        ..columns.end.min(inputs.kept[0].end).min(within.end);
     if columns.is_empty() {
         return;
     }
@@ -544,9 +562,7 @@ fn face_row(
     let k0 = row.start + columns.start;
     let here = &inputs.phi[k0..k0 + columns.len()];
     let behind = &inputs.phi[k0 - across..k0 - across + columns.len()];
-    for ((weight, &p), &q) in weights[columns.clone()].iter_mut().zip(here).zip(behind) {
-        *weight = smoothed_heaviside(0.5 * (p + q), inputs.blur);
-    }
+    face_heavisides(here, behind, inputs.blur, &mut weights[columns.clone()]);
     let flags = &view.flags[row.clone()];
     let direct = |a: usize| flags[a] & INNER != 0 && weights[a] != 0.0;
     let first = columns.clone().find(|&a| direct(a));
@@ -702,6 +718,18 @@ fn face_row(
         ] {
             *o = if direct { weight * r } else { *o };
         }
+    }
+}
+
+/// The columns of row `b` of a `w`-wide window, within its span, from its first node
+/// with φ < the blur's half width (or φ NaN) to its last: beyond them φ ≥ the blur.
+fn blurred_columns(inputs: &FaceInputs, w: usize, b: usize) -> std::ops::Range<usize> {
+    let span = inputs.spans[b].clone();
+    let phi = &inputs.phi[b * w + span.start..b * w + span.end];
+    let within = |p: &f64| p < &inputs.blur || p.is_nan();
+    match (phi.iter().position(within), phi.iter().rposition(within)) {
+        (Some(first), Some(last)) => span.start + first..span.start + last + 1,
+        _ => span.start..span.start,
     }
 }
 
@@ -1082,7 +1110,10 @@ mod tests {
                             } else {
                                 before * w + a
                             };
-                            let weight = smoothed_heaviside(0.5 * (phi[k] + phi[p]), 1.5);
+                            let weight = lbrmt_kernels::stress::smoothed_heaviside(
+                                0.5 * (phi[k] + phi[p]),
+                                1.5,
+                            );
                             if weight > 0.0 {
                                 stressed += 1;
                                 // Block row r, column q: node (a − 1 + q, b − 1 + r) of an
