@@ -168,8 +168,7 @@ fn rate_run<V: Select>(
     let (ux, uy, ry) = (&ux[..n], &uy[..n], &mut ry[..n]);
     let dx = dx.map(|r| &r[..n + 4]);
     let dy = dy.map(|r| &r[..n + 4]);
-    let mut k = 0;
-    while k + V::WIDTH <= n {
+    let pack = |k: usize, rx: &mut [f64], ry: &mut [f64]| {
         let (u, v) = (V::load(ux, k), V::load(uy, k));
         let along_x = |c: &[&[f64]; 5]| -> [V; 5] { std::array::from_fn(|o| V::load(c[2], k + o)) };
         let along_y = |c: &[&[f64]; 5]| -> [V; 5] { std::array::from_fn(|r| V::load(c[r], k + 2)) };
@@ -177,9 +176,18 @@ fn rate_run<V: Select>(
         let (dydx, dydy) = (eno2_lanes(along_x(&dy), u), eno2_lanes(along_y(&dy), v));
         (u - (u * dxdx + v * dxdy)).store(rx, k);
         (v - (u * dydx + v * dydy)).store(ry, k);
+    };
+    let mut k = 0;
+    while k + V::WIDTH <= n {
+        pack(k, rx, ry);
         k += V::WIDTH;
     }
-    if k < n {
+    if k < n && n >= V::WIDTH {
+        // The remainder as the row's last whole pack, which repeats a few nodes: each
+        // node's rate depends on its own inputs only, and the lanes give the scalar
+        // path's bits, so the repeated ones are written again unchanged.
+        pack(n - V::WIDTH, rx, ry);
+    } else if k < n {
         rate_row(
             dx.map(|r| &r[k..]),
             dy.map(|r| &r[k..]),
@@ -224,22 +232,24 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
-        // 21 nodes: two packs of eight and a remainder; signs of u and v mixed.
-        let n = 21;
-        let rows: Vec<Vec<f64>> = (0..10)
-            .map(|_| (0..n + 4).map(|_| next()).collect())
-            .collect();
-        let (ux, uy): (Vec<f64>, Vec<f64>) = (0..n).map(|_| (next(), next())).unzip();
-        let dx: [&[f64]; 5] = std::array::from_fn(|r| rows[r].as_slice());
-        let dy: [&[f64]; 5] = std::array::from_fn(|r| rows[5 + r].as_slice());
-        let (mut rx, mut ry) = (vec![0.0; n], vec![0.0; n]);
-        rate_row(dx, dy, &ux, &uy, &mut rx, &mut ry);
-        for width in [Width::Scalar, Width::X4, Width::X8] {
-            let (mut lx, mut ly) = (vec![0.0; n], vec![0.0; n]);
-            rate_row_lanes(width, dx, dy, &ux, &uy, &mut lx, &mut ly);
-            for k in 0..n {
-                assert_eq!(lx[k].to_bits(), rx[k].to_bits(), "{width:?} node {k}");
-                assert_eq!(ly[k].to_bits(), ry[k].to_bits(), "{width:?} node {k}");
+        // 21 nodes: two packs of eight and a remainder, taken as the last whole pack;
+        // 5: shorter than a pack; signs of u and v mixed.
+        for n in [21, 5] {
+            let rows: Vec<Vec<f64>> = (0..10)
+                .map(|_| (0..n + 4).map(|_| next()).collect())
+                .collect();
+            let (ux, uy): (Vec<f64>, Vec<f64>) = (0..n).map(|_| (next(), next())).unzip();
+            let dx: [&[f64]; 5] = std::array::from_fn(|r| rows[r].as_slice());
+            let dy: [&[f64]; 5] = std::array::from_fn(|r| rows[5 + r].as_slice());
+            let (mut rx, mut ry) = (vec![0.0; n], vec![0.0; n]);
+            rate_row(dx, dy, &ux, &uy, &mut rx, &mut ry);
+            for width in [Width::Scalar, Width::X4, Width::X8] {
+                let (mut lx, mut ly) = (vec![0.0; n], vec![0.0; n]);
+                rate_row_lanes(width, dx, dy, &ux, &uy, &mut lx, &mut ly);
+                for k in 0..n {
+                    assert_eq!(lx[k].to_bits(), rx[k].to_bits(), "{width:?} node {k}");
+                    assert_eq!(ly[k].to_bits(), ry[k].to_bits(), "{width:?} node {k}");
+                }
             }
         }
     }
