@@ -19,6 +19,8 @@ const MIN_RCOND: f64 = 1e-8;
 
 const SIDE: usize = 2 * LAST_RADIUS as usize + 1;
 
+use wide::f64x8;
+
 /// What a donor at (Δi, Δj) adds to the normal equations: its weight
 /// w = 2^−(|Δi| + |Δj|) (an exact power of two) times 1, Δi, Δj, Δi², Δi Δj, Δj², for
 /// every offset of the largest window, `MOMENTS[Δj + 6][Δi + 6]`.
@@ -60,7 +62,8 @@ pub(crate) struct Scratch {
 /// donors: C = Σ c_t d_t with c_t = (third row of the inverse normal matrix) ·
 /// w_t (Δi, Δj, 1). The matrix depends on nothing but the pattern, and a band meets the
 /// same few hundred patterns step after step, so each is inverted (and its condition
-/// checked) once, and a fit costs two dot products over its donors. Direct-mapped: a
+/// checked) once, and a fit costs two dot products, five packs of eight each (one per
+/// window row, the nodes that are not donors masked out). Direct-mapped: a
 /// pattern that collides is inverted again, with the same result.
 ///
 /// The slots hold keys and indices only (32 kB), and the weights of the slots in use
@@ -74,8 +77,15 @@ struct FitCache {
     /// is often swapped for a default one.
     slots: Vec<(u32, u32)>,
     /// The weights of each slot that has held a pattern, in the order first used.
-    weights: Vec<[f64; WINDOW_NODES]>,
+    weights: Vec<RowWeights>,
 }
+
+/// The first window's weights a row of the window to a pack: `[b][a]` weighs node
+/// (Δi, Δj) = (a − 2, b − 2), lanes 5..8 zero.
+type RowWeights = [f64x8; SIDE_FIRST];
+
+/// Nodes across the first window.
+const SIDE_FIRST: usize = 2 * FIRST_RADIUS as usize + 1;
 
 /// The nodes of the first window.
 const WINDOW_NODES: usize = (2 * FIRST_RADIUS as usize + 1) * (2 * FIRST_RADIUS as usize + 1);
@@ -85,7 +95,7 @@ const EMPTY: u32 = u32::MAX;
 const UNFITTABLE: u32 = 1 << 31;
 
 impl FitCache {
-    fn weights(&mut self, pattern: u32) -> Option<&[f64; WINDOW_NODES]> {
+    fn weights(&mut self, pattern: u32) -> Option<&RowWeights> {
         if self.slots.is_empty() {
             self.slots = vec![(EMPTY, 0); FIT_CACHE_SLOTS];
         }
@@ -95,7 +105,7 @@ impl FitCache {
         if *key != pattern {
             // A slot keeps its place in `weights` from one pattern to the next.
             let place = if *key == EMPTY {
-                self.weights.push([0.0; WINDOW_NODES]);
+                self.weights.push([f64x8::ZERO; SIDE_FIRST]);
                 self.weights.len() - 1
             } else {
                 (*index & !UNFITTABLE) as usize
@@ -103,7 +113,17 @@ impl FitCache {
             *key = pattern;
             *index = place as u32;
             match first_window_weights(pattern) {
-                Some(w) => self.weights[place] = w,
+                Some(w) => {
+                    self.weights[place] = std::array::from_fn(|b| {
+                        f64x8::from(std::array::from_fn(|a| {
+                            if a < SIDE_FIRST {
+                                w[b * SIDE_FIRST + a]
+                            } else {
+                                0.0
+                            }
+                        }))
+                    })
+                }
                 None => *index |= UNFITTABLE,
             }
         }
@@ -379,21 +399,58 @@ fn first_window_fit(
         pattern |= bits << (b * side);
     }
     let weights = cache.weights(pattern)?;
-    // Over the donors only, by their bits: the others' d may be anything, even NaN.
+    // Each window row a pack of eight nodes from its first, the nodes that are not
+    // donors (among them the three beyond the row) masked to +0: their d may be
+    // anything, even NaN. No branch on the donors' bits, which are different at
+    // every node and which a branch would mispredict.
+    if corner + (side - 1) * nx + 8 <= d[0].len().min(d[1].len()) {
+        let mut sums = [f64x8::ZERO; 2];
+        for (b, &row_weights) in weights.iter().enumerate() {
+            let start = corner + b * nx;
+            let keep = DONOR_MASKS[((pattern >> (b * side)) & 0x1f) as usize];
+            for (sum, d) in sums.iter_mut().zip(d) {
+                let nodes: [f64; 8] = d[start..start + 8].try_into().expect("8 nodes");
+                *sum = (f64x8::from(nodes) & keep).mul_add(row_weights, *sum);
+            }
+        }
+        return Some(sums.map(f64x8::reduce_add));
+    }
+    // Over the donors only, by their bits.
+    let weights: [[f64; 8]; SIDE_FIRST] = weights.map(f64x8::to_array);
     let mut value = [0.0; 2];
-    for b in 0..side {
+    for (b, row_weights) in weights.iter().enumerate() {
         let (start, first) = (corner + b * nx, b * side);
         let mut rest = (pattern >> first) & ((1 << side) - 1);
         while rest != 0 {
             let a = rest.trailing_zeros() as usize;
             rest &= rest - 1;
             for (v, d) in value.iter_mut().zip(d) {
-                *v += weights[first + a] * d[start + a];
+                *v += row_weights[a] * d[start + a];
             }
         }
     }
     Some(value)
 }
+
+/// Per 5-bit set of a window row's donors, the lanes to keep of the pack of the row's
+/// first eight nodes: all bits set in the lanes of the donors, clear elsewhere.
+const DONOR_MASKS: [f64x8; 32] = {
+    let mut masks = [f64x8::ZERO; 32];
+    let mut bits = 0;
+    while bits < 32 {
+        let mut lanes = [0.0; 8];
+        let mut a = 0;
+        while a < SIDE_FIRST {
+            if bits & (1 << a) != 0 {
+                lanes[a] = f64::from_bits(u64::MAX);
+            }
+            a += 1;
+        }
+        masks[bits] = f64x8::new(lanes);
+        bits += 1;
+    }
+    masks
+};
 
 /// The highest layer [`donor_bits`] takes: every byte must be below 128 or
 /// [`NO_LAYER`], as they are while layer `current` ≤ 127 is fitted (the window then
@@ -568,9 +625,13 @@ mod tests {
             let layer: Vec<u8> = (0..n * n)
                 .map(|_| if random() % 6 == 0 { 0 } else { current })
                 .collect();
+            // The nodes that are not donors NaN: a fit must not read them.
             let d: [Vec<f64>; 2] = std::array::from_fn(|_| {
                 (0..n * n)
-                    .map(|_| (random() % 2001) as f64 / 1000.0 - 1.0)
+                    .map(|s| {
+                        let v = (random() % 2001) as f64 / 1000.0 - 1.0;
+                        if layer[s] < current { v } else { f64::NAN }
+                    })
                     .collect()
             });
             let d = [d[0].as_slice(), d[1].as_slice()];
