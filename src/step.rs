@@ -176,8 +176,13 @@ pub(crate) fn fused_step(
                 let start = shape.idx(-CX[q] as isize, j as isize - CY[q] as isize);
                 &src[q][start..start + shape.nx]
             });
-            let (force, relaxation) =
-                coefficients_for(coefficients, specialisation, fx, fy, labels, global);
+            let (force, relaxation) = coefficients_for(
+                coefficients,
+                specialisation,
+                (fx, fy, global.clone()),
+                labels,
+                global,
+            );
             let row = Row {
                 src,
                 dst: rows_mut(&mut tile.arrays, local.clone()),
@@ -251,6 +256,9 @@ pub(crate) enum RowForce<'a> {
     /// This force at every node of the row, read from nowhere: the uniform-force kernel
     /// gives the per-node kernel's bits on uniform data.
     Known([f64; 2]),
+    /// The tile's own rows of the arrays `[fx, fy]`, laid out as its fields (from the
+    /// first halo node of its first row).
+    Rows([&'a [f64]; 2]),
 }
 
 /// What an in-place step of one kind does to each row: which array each population is
@@ -342,9 +350,20 @@ impl InPlacePlan {
                 fold_periodic_x_row(&mut row, &self.perm, shape.nx, j, shape.ny);
             }
             let (force, relaxation) = match force {
-                RowForce::Grid([fx, fy]) => {
-                    coefficients_for(coefficients, self.specialisation, fx, fy, labels, global)
-                }
+                RowForce::Grid([fx, fy]) => coefficients_for(
+                    coefficients,
+                    self.specialisation,
+                    (fx, fy, global.clone()),
+                    labels,
+                    global,
+                ),
+                RowForce::Rows([fx, fy]) => coefficients_for(
+                    coefficients,
+                    self.specialisation,
+                    (fx, fy, local..local + shape.nx),
+                    labels,
+                    global,
+                ),
                 RowForce::Known([fx, fy]) => (
                     Force::Uniform { fx, fy },
                     relaxation_for(coefficients, self.specialisation, labels, global),
@@ -379,20 +398,20 @@ impl InPlacePlan {
     }
 }
 
-/// The force and relaxation a kernel of `specialisation` reads for the nodes `row`.
+/// The force and relaxation a kernel of `specialisation` reads for the nodes `row` of
+/// `labels`, whose force is `fx[at]`, `fy[at]`.
 fn coefficients_for<'a>(
     coefficients: &'a Coefficients,
     specialisation: Specialisation,
-    fx: &'a [f64],
-    fy: &'a [f64],
+    (fx, fy, at): (&'a [f64], &'a [f64], Range<usize>),
     labels: &'a [u8],
     row: Range<usize>,
 ) -> (Force<'a>, Relaxation<'a>) {
     let force = match specialisation {
-        Specialisation::Uniform => coefficients.force(fx, fy, row.clone()),
+        Specialisation::Uniform => coefficients.force(fx, fy, at),
         Specialisation::Field => Force::Field {
-            fx: &fx[row.clone()],
-            fy: &fy[row.clone()],
+            fx: &fx[at.clone()],
+            fy: &fy[at],
         },
     };
     (

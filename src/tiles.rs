@@ -171,6 +171,15 @@ fn from_row(array: &mut [f64], shape: Shape, row_shift: isize) -> &mut [f64] {
     &mut array[start..]
 }
 
+/// The grid rows `0..ny` of a field (whole-lattice layout), each from its first halo
+/// node, `shape.stride` long: laid out as a one-row tile's fields.
+pub(crate) fn field_rows(field: &mut [f64], shape: Shape) -> Vec<&mut [f64]> {
+    let mut rest = from_row(field, shape, 0);
+    (0..shape.ny)
+        .map(|_| cut(&mut rest, shape.stride))
+        .collect()
+}
+
 /// The first `len` values of `rest`, which keeps the others.
 fn cut<'a>(rest: &mut &'a mut [f64], len: usize) -> &'a mut [f64] {
     let (front, back) = std::mem::take(rest).split_at_mut(len);

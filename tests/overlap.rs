@@ -11,12 +11,18 @@ use lbrmt_kernels::d2q9::viscosity;
 /// A channel periodic along `axis` (walls across it), 40 wide and 120 long, driven
 /// along it, with its flow at the steady profile from the start.
 fn channel(kernel: &str, threads: usize, axis: usize) -> Simulation {
-    channel_with(Some(kernel), threads, axis, true)
+    channel_with(Some(kernel), threads, axis, true, 2)
 }
 
-/// [`channel`] with the kernel named or chosen by the simulation (`None`), and the disc
-/// with a τ of its own or the fluid's.
-fn channel_with(kernel: Option<&str>, threads: usize, axis: usize, own_tau: bool) -> Simulation {
+/// [`channel`] with the kernel named or chosen by the simulation (`None`), the disc
+/// with a τ of its own or the fluid's, and both bodies or the disc alone.
+fn channel_with(
+    kernel: Option<&str>,
+    threads: usize,
+    axis: usize,
+    own_tau: bool,
+    bodies: usize,
+) -> Simulation {
     let (width, length, tau) = (40, 120, 0.8);
     let (nx, ny) = if axis == 0 {
         (length, width)
@@ -61,6 +67,7 @@ fn channel_with(kernel: Option<&str>, threads: usize, axis: usize, own_tau: bool
         height: h,
     };
     config.bodies = vec![disc, block];
+    config.bodies.truncate(bodies);
     config.kernel = kernel.map(|k| k.parse::<Variant>().expect("a known kernel"));
     config.threads = Some(threads);
     let profile = |k: usize| {
@@ -86,10 +93,16 @@ fn plain_and_overlapped_agree(axis: usize) {
     let steps = 1200;
     let mut plain = channel("fused-f64x8/field", 1, axis);
     let mut overlapped = channel("fused-f64x8-aa/field", 2, axis);
+    run_and_compare(&mut plain, &mut overlapped, steps, axis);
+}
+
+/// Runs both `steps` and checks that the disc (body 0) crossed the periodic edge and
+/// that both give the same bits.
+fn run_and_compare(plain: &mut Simulation, overlapped: &mut Simulation, steps: u64, axis: usize) {
     let start = plain.body_area_and_centroid(0).unwrap().1;
     plain.run(steps);
     overlapped.run(steps);
-    for sim in [&plain, &overlapped] {
+    for sim in [&*plain, &*overlapped] {
         assert!(sim.failure().is_none(), "{:?}", sim.failure());
     }
     // Far enough that the windows have moved: the disc's centroid has travelled many
@@ -100,7 +113,16 @@ fn plain_and_overlapped_agree(axis: usize) {
         start[axis] + travelled > 120.0 && travelled > 25.0,
         "the disc moved only {travelled:.1} nodes ({start:?} → {end:?})"
     );
-    assert_same_bits(&plain, &overlapped, "the plain and the overlapped steps");
+    assert_same_bits(plain, overlapped, "the plain and the overlapped steps");
+}
+
+/// With one body and one τ, the busy rows go ahead as the face pass finishes each
+/// (the other tests' two bodies wait for the whole solid step): the same bits.
+#[test]
+fn busy_rows_taken_as_their_force_is_final_give_the_bits_of_the_sequential_step() {
+    let mut plain = channel_with(Some("fused-f64x8/field"), 1, 1, false, 1);
+    let mut overlapped = channel_with(None, 2, 1, false, 1);
+    run_and_compare(&mut plain, &mut overlapped, 1200, 1);
 }
 
 /// ρ, u and every body's d and φ are the same bits in both runs.
@@ -113,7 +135,7 @@ fn assert_same_bits(a: &Simulation, b: &Simulation, what: &str) {
         let [dx, dy] = f.displacement;
         [dx, dy, f.level_set].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
     };
-    for k in 0..2 {
+    for k in 0..a.body_count() {
         assert!(
             body(a, k) == body(b, k),
             "body {k}'s d or φ differ between {what}"
@@ -127,8 +149,8 @@ fn assert_same_bits(a: &Simulation, b: &Simulation, what: &str) {
 #[test]
 fn the_chosen_kernel_gives_the_bits_of_the_named_field_kernel() {
     for own_tau in [false, true] {
-        let mut chosen = channel_with(None, 2, 1, own_tau);
-        let mut named = channel_with(Some("fused-f64x8-aa/field"), 2, 1, own_tau);
+        let mut chosen = channel_with(None, 2, 1, own_tau, 2);
+        let mut named = channel_with(Some("fused-f64x8-aa/field"), 2, 1, own_tau, 2);
         assert_eq!(chosen.kernel(), named.kernel());
         chosen.run(300);
         named.run(300);

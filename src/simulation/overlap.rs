@@ -8,21 +8,31 @@
 //! ([`Team::with_background`]) while the leader resets the force, moves the bodies and
 //! puts their force on the grid: the solid step's serial parts (the band, the window's
 //! bookkeeping) then keep the other core busy with fluid instead of idle. The remaining
-//! rows are updated once the force is on the grid. Each row is computed by the same
-//! code whenever it runs, so the results are bit-identical to the plain sequence's
-//! (`tests/overlap.rs`).
+//! rows are updated once their force is on the grid: the face pass puts each row's
+//! force there as it finishes it (whichever member computed the row), and with a single
+//! body a helper done with the free rows takes the busy ones whose force is final while
+//! the pass goes on. Each row is computed by the same code whenever it runs, so the
+//! results are bit-identical to the plain sequence's (`tests/overlap.rs`).
+//!
+//! Measured (`examples/fsi_steps`, 2 threads, interleaved, median µs a step):
+//! `cavity-disc` 363.2 → 340.9 over eight runs each, its serial scatter (13.6 µs) gone
+//! into the shared face pass; `sheet` within the noise (143.9 and 147.6 over ten; the
+//! phase timers: rows after the solid step 39.7 → 27.6 µs, but the face pass 31.6 →
+//! 35.4 and the leader's solid step longer by as much while the helper updates rows
+//! beside it).
 
 use super::{Simulation, relabel, reset_force};
 use crate::boundary::{fill_ghosts_but_periodic_x, fold_after_stream};
 use crate::error::Result;
+use crate::lattice::HALO;
 use crate::solid::Solid;
 use crate::solid::phases::{Phase, timed};
 use crate::step::{InPlacePlan, InPlaceStep, RowForce};
 use crate::team::{Join, Team};
-use crate::tiles::{TileRows, Tiling};
+use crate::tiles::{TileRows, Tiling, field_rows};
 use lbrmt_kernels::Specialisation;
 use lbrmt_kernels::fused::Width;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
 
 impl Simulation {
@@ -97,35 +107,104 @@ impl Simulation {
         };
         let free: Vec<usize> = (0..shape.ny).filter(|&j| !busy[j]).collect();
         let next_free = AtomicUsize::new(0);
+        let busy_rows: Vec<usize> = (0..shape.ny).filter(|&j| busy[j]).collect();
+        let next_busy = AtomicUsize::new(0);
         let coefficients = &self.coefficients;
+        let windowed = self
+            .solids
+            .iter()
+            .filter(|s| matches!(s, Solid::Windowed(_)))
+            .count();
+        // A busy row may go ahead once its force is final: with one body, as soon as the
+        // face pass has finished its row; with several (whose forces add up in a row) or
+        // with solid labels (which change after the solid step), only after the step.
+        let early = windowed == 1 && self.solid_labels.iter().all(Option::is_none);
+        let ready: Vec<AtomicBool> = (0..shape.ny).map(|_| AtomicBool::new(false)).collect();
         let solids = &mut self.solids;
         let forced_before = self.forced.take();
+        // The grid's force row by row, once the leader has set it back to the driving
+        // force: each body's face pass adds its rows as it finishes them.
+        type ForceRow<'a> = Mutex<[&'a mut [f64]; 2]>;
+        let force_rows: OnceLock<Vec<ForceRow>> = OnceLock::new();
+        let mut whole_force = Some([fx, fy]);
+        let busy_row = |j: usize, labels: &[u8]| {
+            let rows = force_rows
+                .get()
+                .expect("the force is cut before any row is busy");
+            let force = rows[j].lock().expect("a row's force is written whole");
+            let [fx, fy] = &*force;
+            if let Some(row) = take(j) {
+                let force = RowForce::Rows([&**fx, &**fy]);
+                plan.update(row, shape, coefficients, force, labels);
+            }
+        };
+        let sink = |j: usize, runs: &[(usize, usize, usize)], [wx, wy]: [&[f64]; 2]| {
+            let rows = force_rows
+                .get()
+                .expect("the force is cut before the bodies move");
+            {
+                let mut force = rows[j].lock().expect("a row's force is written whole");
+                let [fx, fy] = &mut *force;
+                for &(a, gi, len) in runs {
+                    let g = HALO + gi;
+                    for (f, add) in [(&mut **fx, wx), (&mut **fy, wy)] {
+                        for (f, &v) in f[g..g + len].iter_mut().zip(&add[a..a + len]) {
+                            *f += v;
+                        }
+                    }
+                }
+            }
+            if early {
+                ready[j].store(true, Ordering::Release);
+            }
+        };
         // The free rows take the driving force without reading the grid's, which the
-        // leader meanwhile sets back to it and then gives the bodies' force.
+        // leader meanwhile sets back to it and then gives the bodies' force; then the
+        // busy rows whose force is final, in row order.
         let moved = {
             let labels = &*labels;
             let background = || {
-                let Some(&j) = free.get(next_free.fetch_add(1, Ordering::Relaxed)) else {
+                if let Some(&j) = free.get(next_free.fetch_add(1, Ordering::Relaxed)) {
+                    if let Some(row) = take(j) {
+                        plan.update(row, shape, coefficients, RowForce::Known(driving), labels);
+                    }
+                    return true;
+                }
+                let n = next_busy.load(Ordering::Acquire);
+                let Some(&j) = busy_rows.get(n).filter(|_| early) else {
                     return false;
                 };
-                if let Some(row) = take(j) {
-                    plan.update(row, shape, coefficients, RowForce::Known(driving), labels);
+                // Not final yet: the caller comes back (and joins any pass that does not
+                // yield to the background meanwhile).
+                if !ready[j].load(Ordering::Acquire)
+                    || next_busy
+                        .compare_exchange(n, n + 1, Ordering::AcqRel, Ordering::Relaxed)
+                        .is_err()
+                {
+                    std::hint::spin_loop();
+                    return true;
                 }
+                busy_row(j, labels);
                 true
             };
             team.with_background(&background, || -> Result<Vec<usize>> {
+                let [fx, fy] = whole_force.take().expect("the force is taken once");
                 let mut forced = timed(Phase::ForceReset, || {
                     reset_force(forced_before, [&mut *fx, &mut *fy], &domain, driving)
                 });
-                for solid in solids.iter_mut() {
-                    if let Solid::Windowed(w) = solid {
-                        w.move_body(&domain, team)?;
-                        w.window_force(&domain, (driving, None, time), team)?;
-                    }
+                let [rows_x, rows_y] = [fx, fy].map(|f| field_rows(f, shape));
+                let rows = rows_x
+                    .into_iter()
+                    .zip(rows_y)
+                    .map(|(x, y)| Mutex::new([x, y]));
+                if force_rows.set(rows.collect()).is_err() {
+                    unreachable!("the force is cut once");
                 }
                 for solid in solids.iter_mut() {
                     if let Solid::Windowed(w) = solid {
-                        w.scatter(&domain, [&mut *fx, &mut *fy], &mut forced, Some(&busy));
+                        w.move_body(&domain, team)?;
+                        w.window_force(&domain, (driving, None, time), team, Some(&sink))?;
+                        w.forced_nodes(&domain, &mut forced, &busy);
                     }
                 }
                 Ok(forced)
@@ -141,27 +220,27 @@ impl Simulation {
                 &domain,
             )
         });
-        // The rows left, in order: the busy ones and the free ones not taken.
+        // The rows left, in order: the busy ones not taken early and the free ones not
+        // taken.
         let done = next_free.load(Ordering::Relaxed).min(free.len());
-        let mut pending: Vec<usize> = (0..shape.ny).filter(|&j| busy[j]).collect();
+        let early_rows = next_busy.load(Ordering::Relaxed).min(busy_rows.len());
+        let mut pending: Vec<usize> = busy_rows[early_rows..].to_vec();
         pending.extend_from_slice(&free[done..]);
         pending.sort_unstable();
         // From both ends: the leader's rows from the bottom, the helpers' from the top.
-        let (fx, fy, labels) = (&*fx, &*fy, &*labels);
+        let labels = &*labels;
         timed(Phase::RemainingRows, || {
             team.run_from_both_ends(pending.len(), Join::Now, |k| {
                 let j = pending[k];
-                // A free row's force is the driving force at every node.
-                let force = if busy[j] {
-                    RowForce::Grid([fx, fy])
-                } else {
-                    RowForce::Known(driving)
-                };
-                if let Some(row) = take(j) {
-                    plan.update(row, shape, coefficients, force, labels);
+                if busy[j] {
+                    busy_row(j, labels);
+                } else if let Some(row) = take(j) {
+                    // A free row's force is the driving force at every node.
+                    plan.update(row, shape, coefficients, RowForce::Known(driving), labels);
                 }
             })
         });
+        drop(force_rows);
         drop(rows);
         timed(Phase::Boundaries, || match kind {
             InPlaceStep::Stream => fold_after_stream(&mut self.lattice, &self.boundaries, true),

@@ -741,12 +741,16 @@ fn blurred_columns(inputs: &FaceInputs, w: usize, b: usize) -> std::ops::Range<u
 /// that stay in the core's first-level cache, and its force follows at once, instead of
 /// the six face arrays of the window being written and read back (~0.5 MB a step on
 /// `cavity-disc`, from the third-level cache after the fluid's rows have passed).
+///
+/// Each row's force is handed to `finished(b, [fx, fy])` as soon as it is final, so
+/// that it can go on to the grid while the pass goes on.
 pub(crate) fn face_force(
     team: &Team,
     view: View,
     inputs: &FaceInputs,
     extra: impl Fn(usize) -> [f64; 2] + Sync,
     out: [&mut [f64]; 2],
+    finished: &(dyn Fn(usize, [&[f64]; 2]) + Sync),
 ) -> Result<(), (isize, isize)> {
     let (w, h) = (view.w, view.h);
     let failure = Mutex::new(None);
@@ -783,8 +787,9 @@ pub(crate) fn face_force(
                         (b, w, inputs.spans[b].clone()),
                         (&x_faces, &y_below, above),
                         &extra,
-                        [&mut fx[local.clone()], &mut fy[local]],
+                        [&mut fx[local.clone()], &mut fy[local.clone()]],
                     );
+                    finished(b, [&fx[local.clone()], &fy[local]]);
                     std::mem::swap(&mut y_below, &mut y_above);
                 }
             });
@@ -1067,8 +1072,15 @@ mod tests {
         // every node of a row's span, bit for bit, and the rest left as it was.
         let extra = |k: usize| [1e-7 * k as f64, -2e-7 * (k % 7) as f64];
         let (mut fx, mut fy) = (vec![7.0; w * h], vec![7.0; w * h]);
-        face_force(&Team::new(1), view, &inputs, extra, [&mut fx, &mut fy])
-            .expect("the band covers every stressed face");
+        face_force(
+            &Team::new(1),
+            view,
+            &inputs,
+            extra,
+            [&mut fx, &mut fy],
+            &|_, _| {},
+        )
+        .expect("the band covers every stressed face");
         for b in 0..h {
             for a in 0..w {
                 let k = b * w + a;

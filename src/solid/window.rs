@@ -159,7 +159,29 @@ struct Work {
     spans: Vec<std::ops::Range<usize>>,
     /// The band's nodes, layer by layer, and its fits' scratch.
     band: band::Scratch,
+    /// Where each window row's force goes on the grid ([`WindowedBody::plan_scatter`]).
+    scatter: ScatterPlan,
 }
+
+/// Per window row, its grid row and the runs of its span's nodes that lie on the grid:
+/// (window column, grid column, length), each run one slice operation.
+#[derive(Clone, Debug, Default)]
+struct ScatterPlan {
+    rows: Vec<Option<ScatterRow>>,
+    runs: Vec<(usize, usize, usize)>,
+}
+
+#[derive(Clone, Debug)]
+struct ScatterRow {
+    grid_row: usize,
+    runs: std::ops::Range<usize>,
+    /// The row's span has nodes (with or without runs on the grid).
+    spanned: bool,
+}
+
+/// Takes one window row's force as soon as it is final: its grid row, its runs (window
+/// column, grid column, length) and the row's `[fx, fy]` in window columns.
+pub type RowSink<'a> = &'a (dyn Fn(usize, &[(usize, usize, usize)], [&[f64]; 2]) + Sync);
 
 fn solid_error(index: usize, what: String) -> Error {
     Error::Solid { body: index, what }
@@ -810,7 +832,7 @@ impl WindowedBody {
         team: &Team,
         forced: &mut Vec<usize>,
     ) -> Result<()> {
-        self.window_force(domain, (driving, Some(rho), time), team)?;
+        self.window_force(domain, (driving, Some(rho), time), team, None)?;
         self.scatter(domain, f, forced, None);
         Ok(())
     }
@@ -818,11 +840,15 @@ impl WindowedBody {
     /// [`WindowedBody::add_force`] up to the force on the window's own nodes, which
     /// [`WindowedBody::scatter`] then adds to the grid: this part reads no lattice field
     /// but ρ, and that only for an anchored body (which must then be given `rho`).
+    /// `sink`, if given, receives each of the window's own rows as soon as its force is
+    /// final, in whatever order the team finishes them (those beyond the grid's rows
+    /// not at all).
     pub fn window_force(
         &mut self,
         domain: &Domain,
         (driving, rho, time): ([f64; 2], Option<&[f64]>, f64),
         team: &Team,
+        sink: Option<RowSink>,
     ) -> Result<()> {
         let [w, h] = self.size;
         let mut work = std::mem::take(&mut self.work);
@@ -880,17 +906,113 @@ impl WindowedBody {
         for v in work.force.iter_mut() {
             v.resize(w * h, 0.0);
         }
-        let [wx, wy] = &mut work.force;
+        self.plan_scatter(domain, &mut work);
+        let Work {
+            force: [wx, wy],
+            scatter: plan,
+            flags,
+            spans,
+            ..
+        } = &mut work;
+        let finished = |b: usize, row: [&[f64]; 2]| {
+            if let (Some(sink), Some(Some(r))) = (sink, plan.rows.get(b)) {
+                sink(r.grid_row, &plan.runs[r.runs.clone()], row);
+            }
+        };
         // The faces and their divergence in one pass (the phase timers count it as the
         // face stress's).
-        let view = self.face_view(&work.flags);
-        let inputs = self.face_inputs(&work.spans);
+        let view = self.face_view(flags);
+        let inputs = self.face_inputs(spans);
         let result = timed(Phase::FaceStress, || {
-            face_force(team, view, &inputs, extra, [wx, wy])
+            face_force(team, view, &inputs, extra, [wx, wy], &finished)
         })
         .map_err(|node| self.face_error(node));
         self.work = work;
         result
+    }
+
+    /// The window's own rows (without a spanned axis's images) and their runs of span
+    /// nodes on the grid (one, or two where the window wraps around a periodic side).
+    fn plan_scatter(&self, domain: &Domain, work: &mut Work) {
+        let w = self.size[0];
+        let owned = |axis: usize| {
+            if self.span[axis] {
+                SPAN_IMAGES as usize..self.size[axis] - SPAN_IMAGES as usize
+            } else {
+                0..self.size[axis]
+            }
+        };
+        domain.columns(self.origin[0], w, &mut work.columns);
+        let ScatterPlan { rows, runs } = &mut work.scatter;
+        rows.clear();
+        rows.resize(self.size[1], None);
+        runs.clear();
+        for b in owned(1) {
+            let Some((_, gj)) = domain.node(0, self.origin[1] + b as isize) else {
+                continue;
+            };
+            let (columns, span) = (owned(0), &work.spans[b]);
+            let first = runs.len();
+            // Beyond its span a row's force is 0: the driving force stays as it is.
+            let mut a = columns.start.max(span.start);
+            let end = columns.end.min(span.end);
+            while a < end {
+                let Some(gi) = work.columns[a] else {
+                    a += 1;
+                    continue;
+                };
+                let mut len = 1;
+                while a + len < end && work.columns[a + len] == Some(gi + len as isize) {
+                    len += 1;
+                }
+                runs.push((a, gi as usize, len));
+                a += len;
+            }
+            rows[b] = Some(ScatterRow {
+                grid_row: gj as usize,
+                runs: first..runs.len(),
+                spanned: !span.is_empty(),
+            });
+        }
+    }
+
+    /// The grid nodes [`WindowedBody::scatter`] writes, appended to `forced` in its
+    /// order, without writing them (a [`RowSink`] did); each row checked against
+    /// `allowed` as there.
+    ///
+    /// # Panics
+    /// As [`WindowedBody::scatter`].
+    pub fn forced_nodes(&self, domain: &Domain, forced: &mut Vec<usize>, allowed: &[bool]) {
+        self.for_each_run(domain, Some(allowed), |_, g, len| forced.extend(g..g + len));
+    }
+
+    /// `f(window node, grid node, length)` for each run of the plan, in row order.
+    fn for_each_run(
+        &self,
+        domain: &Domain,
+        allowed: Option<&[bool]>,
+        mut f: impl FnMut(usize, usize, usize),
+    ) {
+        let w = self.size[0];
+        let plan = &self.work.scatter;
+        for (b, row) in plan.rows.iter().enumerate() {
+            let Some(row) = row else { continue };
+            if let Some(allowed) = allowed {
+                assert!(
+                    !row.spanned || allowed[row.grid_row],
+                    "body {} forces grid row {}, outside its window before the step",
+                    self.index,
+                    row.grid_row
+                );
+            }
+            for &(a, gi, len) in &plan.runs[row.runs.clone()] {
+                f(
+                    b * w + a,
+                    domain.shape.idx(gi as isize, row.grid_row as isize),
+                    len,
+                );
+            }
+        }
     }
 
     /// Adds the force of [`WindowedBody::window_force`] to the grid's `f` at the nodes
@@ -908,57 +1030,18 @@ impl WindowedBody {
         forced: &mut Vec<usize>,
         allowed: Option<&[bool]>,
     ) {
-        let w = self.size[0];
-        let mut work = std::mem::take(&mut self.work);
         let [fx, fy] = f;
-        // The owned range of a spanned axis: the period, without its images.
-        let owned = |axis: usize| {
-            if self.span[axis] {
-                SPAN_IMAGES as usize..self.size[axis] - SPAN_IMAGES as usize
-            } else {
-                0..self.size[axis]
-            }
-        };
         timed(Phase::Scatter, || {
-            domain.columns(self.origin[0], w, &mut work.columns);
-            for b in owned(1) {
-                let Some((_, gj)) = domain.node(0, self.origin[1] + b as isize) else {
-                    continue;
-                };
-                let (columns, span) = (owned(0), &work.spans[b]);
-                if let Some(allowed) = allowed {
-                    assert!(
-                        span.is_empty() || allowed[gj as usize],
-                        "body {} forces grid row {gj}, outside its window before the step",
-                        self.index
-                    );
-                }
-                // Beyond its span a row's force is 0: the driving force stays as it is.
-                // By runs of consecutive grid columns (one, or two where the window wraps
-                // around a periodic side), each one slice operation.
-                let mut a = columns.start.max(span.start);
-                let end = columns.end.min(span.end);
-                while a < end {
-                    let Some(gi) = work.columns[a] else {
-                        a += 1;
-                        continue;
-                    };
-                    let mut len = 1;
-                    while a + len < end && work.columns[a + len] == Some(gi + len as isize) {
-                        len += 1;
+            let force = &self.work.force;
+            self.for_each_run(domain, allowed, |k, g, len| {
+                for (f, add) in [&mut *fx, &mut *fy].into_iter().zip(force) {
+                    for (f, &v) in f[g..g + len].iter_mut().zip(&add[k..k + len]) {
+                        *f += v;
                     }
-                    let (k, g) = (b * w + a, domain.shape.idx(gi, gj));
-                    for (f, add) in [&mut *fx, &mut *fy].into_iter().zip(&work.force) {
-                        for (f, &v) in f[g..g + len].iter_mut().zip(&add[k..k + len]) {
-                            *f += v;
-                        }
-                    }
-                    forced.extend(g..g + len);
-                    a += len;
                 }
-            }
+                forced.extend(g..g + len);
+            });
         });
-        self.work = work;
     }
 
     /// Marks in `rows` (one per grid row) the rows the force of the coming step may
