@@ -36,7 +36,7 @@ pub struct Case {
     pub run: RunSpec,
 }
 
-/// The rectangle [0, size[0]] × [0, size[1]] m, cut into nodes of `dx`.
+/// The rectangle `[0, size[0]] × [0, size[1]]` m, cut into nodes of `dx`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DomainSpec {
@@ -46,11 +46,11 @@ pub struct DomainSpec {
     pub dx: f64,
     /// The side at x = 0.
     pub left: SideSpec,
-    /// The side at x = size[0].
+    /// The side at x = `size[0]`.
     pub right: SideSpec,
     /// The side at y = 0.
     pub bottom: SideSpec,
-    /// The side at y = size[1].
+    /// The side at y = `size[1]`.
     pub top: SideSpec,
 }
 

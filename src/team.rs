@@ -12,7 +12,7 @@
 //! that the helpers take while they would otherwise wait for the leader's next job.
 //! The coupled step gives it the fluid rows away from every body, whose LB update does
 //! not depend on the solid step, so that the solid's serial parts no longer leave a
-//! core idle. The solid's passes are open jobs ([`Team::run_open`]): a helper inside a
+//! core idle. The solid's passes are open jobs (`Team::run_open`): a helper inside a
 //! unit of background work when one starts joins it late or not at all, and the leader
 //! does not wait for it (`fsi_steps sheet` on 2 threads, interleaved, median µs a step
 //! over ten runs each: 173.3 before, 163.4 after; the leader's waits 12.2 → 7.1 µs a

@@ -19,7 +19,7 @@ const TILE_BYTES: usize = 512 * 1024;
 /// Bytes touched per node in a step: 9 populations read and written, ρ, u written.
 const BYTES_PER_NODE: usize = 2 * Q * 8 + 3 * 8;
 
-/// The default tile height for rows of `nx` nodes: about [`TILE_BYTES`] per tile, at
+/// The default tile height for rows of `nx` nodes: about `TILE_BYTES` per tile, at
 /// least 1 row.
 pub fn default_tile_height(nx: usize) -> usize {
     (TILE_BYTES / (nx.max(1) * BYTES_PER_NODE)).max(1)

@@ -185,7 +185,7 @@ impl BodyShape {
     }
 
     /// The signed distance φ₀ at reference point `p` (negative inside); `None` for the
-    /// whole domain, which has no boundary. For many points, [`PreparedShape`] does the
+    /// whole domain, which has no boundary. For many points, `PreparedShape` does the
     /// same without rebuilding the shape each time.
     pub fn signed_distance(&self, p: [f64; 2]) -> Option<f64> {
         PreparedShape::new(self).map(|s| s.signed_distance(p))
