@@ -103,23 +103,27 @@ fn fill_interior<T>(data: &mut [T], shape: Shape, value: impl Fn(usize) -> T) {
     }
 }
 
+/// Runs of consecutive grid nodes, each as its first node's index and its length.
+pub(crate) type Runs = Vec<(usize, usize)>;
+
 /// Sets the force back to `driving` where the bodies set it last step (`forced`; all of
-/// the interior if `None`), and returns the emptied list for this step's nodes: O(their
-/// windows), not O(grid).
+/// the interior if `None`), and returns the emptied list for this step's runs: O(their
+/// windows), not O(grid). By runs, one fill each, rather than node by node: on
+/// `cavity-disc` the list holds ~9 000 nodes in ~100 runs.
 fn reset_force(
-    forced: Option<Vec<usize>>,
+    forced: Option<Runs>,
     [fx, fy]: [&mut [f64]; 2],
     domain: &Domain,
     driving: [f64; 2],
-) -> Vec<usize> {
+) -> Runs {
     match forced {
-        Some(mut nodes) => {
-            for &g in &nodes {
-                fx[g] = driving[0];
-                fy[g] = driving[1];
+        Some(mut runs) => {
+            for &(g, len) in &runs {
+                fx[g..g + len].fill(driving[0]);
+                fy[g..g + len].fill(driving[1]);
             }
-            nodes.clear();
-            nodes
+            runs.clear();
+            runs
         }
         None => {
             fill_interior(fx, domain.shape, |_| driving[0]);
@@ -127,6 +131,18 @@ fn reset_force(
             Vec::new()
         }
     }
+}
+
+/// `nodes` as runs of consecutive indices, in their order.
+fn node_runs(nodes: &[usize]) -> Runs {
+    let mut runs: Runs = Vec::new();
+    for &g in nodes {
+        match runs.last_mut() {
+            Some((first, len)) if *first + *len == g => *len += 1,
+            _ => runs.push((g, 1)),
+        }
+    }
+    runs
 }
 
 /// Gives the grid nodes inside each windowed body with a label of its own
@@ -170,9 +186,9 @@ pub struct Simulation {
     solids: Vec<Solid>,
     /// The driving force density, applied where there is no solid.
     driving: [f64; 2],
-    /// The grid nodes whose force the bodies set last step (everywhere else it is the
-    /// driving force); `None` until the force field has been filled whole.
-    forced: Option<Vec<usize>>,
+    /// The runs of grid nodes whose force the bodies set last step (everywhere else it
+    /// is the driving force); `None` until the force field has been filled whole.
+    forced: Option<Runs>,
     /// Per body, the material label its nodes take if it relaxes with a τ of its own.
     solid_labels: Vec<Option<u8>>,
     /// The grid nodes given a body's label last step, and the label they had before.
@@ -547,7 +563,11 @@ impl Simulation {
         e.bool(self.coefficients.uniform_omega.is_some());
         e.f64(self.coefficients.uniform_omega.unwrap_or_default());
         e.bool(self.forced.is_some());
-        e.usizes(self.forced.as_deref().unwrap_or(&[]));
+        // Node by node, as before the runs: checkpoints keep their format.
+        let nodes: Vec<usize> = (self.forced.iter().flatten())
+            .flat_map(|&(g, len)| g..g + len)
+            .collect();
+        e.usizes(&nodes);
         e.usizes(&self.labelled.iter().map(|&(g, _)| g).collect::<Vec<_>>());
         e.bytes(&self.labelled.iter().map(|&(_, l)| l).collect::<Vec<_>>());
         self.lattice.save(e);
@@ -598,7 +618,7 @@ impl Simulation {
         self.driving = driving;
         self.coefficients.uniform_force = has_force.then_some(force);
         self.coefficients.uniform_omega = has_omega.then_some(omega);
-        self.forced = has_forced.then_some(forced);
+        self.forced = has_forced.then(|| node_runs(&forced));
         self.labelled = labelled_nodes.into_iter().zip(labelled_labels).collect();
         self.failure = None;
         Ok(())

@@ -21,7 +21,7 @@
 //! 35.4 and the leader's solid step longer by as much while the helper updates rows
 //! beside it).
 
-use super::{Simulation, relabel, reset_force};
+use super::{Runs, Simulation, relabel, reset_force};
 use crate::boundary::{fill_ghosts_but_periodic_x, fold_after_stream};
 use crate::error::Result;
 use crate::lattice::HALO;
@@ -187,7 +187,7 @@ impl Simulation {
                 busy_row(j, labels);
                 true
             };
-            team.with_background(&background, || -> Result<Vec<usize>> {
+            team.with_background(&background, || -> Result<Runs> {
                 let [fx, fy] = whole_force.take().expect("the force is taken once");
                 let mut forced = timed(Phase::ForceReset, || {
                     reset_force(forced_before, [&mut *fx, &mut *fy], &domain, driving)

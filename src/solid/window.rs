@@ -823,14 +823,14 @@ impl WindowedBody {
     /// its divergence added to `f`, and the driving force `driving` removed where the
     /// body is (weighted by the node's H).
     /// `rho` is the density of the last step, `time` the step the force is for (the
-    /// anchor's θ is evaluated there); the grid nodes written are appended to `forced`.
+    /// anchor's θ is evaluated there); the runs of grid nodes written are appended to `forced`.
     pub fn add_force(
         &mut self,
         domain: &Domain,
         f: [&mut [f64]; 2],
         (driving, rho, time): ([f64; 2], &[f64], f64),
         team: &Team,
-        forced: &mut Vec<usize>,
+        forced: &mut crate::simulation::Runs,
     ) -> Result<()> {
         self.window_force(domain, (driving, Some(rho), time), team, None)?;
         self.scatter(domain, f, forced, None);
@@ -976,14 +976,19 @@ impl WindowedBody {
         }
     }
 
-    /// The grid nodes [`WindowedBody::scatter`] writes, appended to `forced` in its
+    /// The runs of grid nodes [`WindowedBody::scatter`] writes, appended to `forced` in its
     /// order, without writing them (a [`RowSink`] did); each row checked against
     /// `allowed` as there.
     ///
     /// # Panics
     /// As [`WindowedBody::scatter`].
-    pub fn forced_nodes(&self, domain: &Domain, forced: &mut Vec<usize>, allowed: &[bool]) {
-        self.for_each_run(domain, Some(allowed), |_, g, len| forced.extend(g..g + len));
+    pub fn forced_nodes(
+        &self,
+        domain: &Domain,
+        forced: &mut crate::simulation::Runs,
+        allowed: &[bool],
+    ) {
+        self.for_each_run(domain, Some(allowed), |_, g, len| forced.push((g, len)));
     }
 
     /// `f(window node, grid node, length)` for each run of the plan, in row order.
@@ -1016,9 +1021,9 @@ impl WindowedBody {
     }
 
     /// Adds the force of [`WindowedBody::window_force`] to the grid's `f` at the nodes
-    /// of the window's row spans, appending them to `forced`; each lies in a row that
-    /// [`WindowedBody::grid_rows`] gave before the step began, which is checked against
-    /// `allowed` (per grid row) if given.
+    /// of the window's row spans, appending their runs to `forced`; each lies in a row
+    /// that [`WindowedBody::grid_rows`] gave before the step began, which is checked
+    /// against `allowed` (per grid row) if given.
     ///
     /// # Panics
     /// If a row to be written is not `allowed`: an overlapped step would have updated
@@ -1027,7 +1032,7 @@ impl WindowedBody {
         &mut self,
         domain: &Domain,
         f: [&mut [f64]; 2],
-        forced: &mut Vec<usize>,
+        forced: &mut crate::simulation::Runs,
         allowed: Option<&[bool]>,
     ) {
         let [fx, fy] = f;
@@ -1039,7 +1044,7 @@ impl WindowedBody {
                         *f += v;
                     }
                 }
-                forced.extend(g..g + len);
+                forced.push((g, len));
             });
         });
     }
