@@ -434,11 +434,16 @@ struct FaceScratch {
     run: [Vec<f64>; 4],
     stress: [Vec<f64>; 3],
     run_stress: [Vec<f64>; 3],
+    /// The last rows' [`blurred_columns`], by row: a row's are read by its x-faces and
+    /// the y-faces below and above it.
+    blurred: [Option<(usize, std::ops::Range<usize>)>; 2],
 }
 
 impl FaceScratch {
-    /// Room for a row `w` wide; every entry is written before it is read.
+    /// Room for a row `w` wide, for a pass over φ as it is now; every entry is written
+    /// before it is read.
     fn fit(&mut self, w: usize) {
+        self.blurred = [None, None];
         self.weights.resize(w, 0.0);
         self.faces.resize(w, (0, 0.0));
         for v in self.grad.iter_mut().chain(&mut self.run) {
@@ -513,6 +518,7 @@ fn face_row(
         run,
         stress,
         run_stress,
+        blurred,
     } = scratch;
     let [dx, dy] = view.d;
     for o in out.iter_mut() {
@@ -537,14 +543,20 @@ fn face_row(
     // A face whose nodes both lie beyond the blur (φ ≥ w) has H = 0 and so no stress:
     // the faces needed lie beside the nodes within it, a few layers short of the span
     // on either side.
+    let mut blurred_row = |b: usize| match blurred.iter().flatten().find(|(row, _)| *row == b) {
+        Some((_, columns)) => columns.clone(),
+        None => {
+            let columns = blurred_columns(inputs, w, b);
+            blurred.rotate_left(1);
+            blurred[1] = Some((b, columns.clone()));
+            columns
+        }
+    };
     let within = if x_face {
-        let hot = blurred_columns(inputs, w, b);
+        let hot = blurred_row(b);
         hot.start..hot.end + usize::from(!hot.is_empty())
     } else {
-        let (here, below) = (
-            blurred_columns(inputs, w, b),
-            blurred_columns(inputs, w, b - 1),
-        );
+        let (here, below) = (blurred_row(b), blurred_row(b - 1));
         match (here.is_empty(), below.is_empty()) {
             (true, _) => below,
             (_, true) => here,
