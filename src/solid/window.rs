@@ -439,17 +439,23 @@ impl WindowedBody {
         self.move_body(domain, team)
     }
 
-    /// Step 1, the only part of the motion that reads the lattice: the advection
-    /// velocity from the fluid's u.
+    /// The part of step 1 that reads the lattice, the only part of the motion that
+    /// does: the fluid's u on the window and its ring, as 1.5 u^(n−1) − 0.5 u^(n−2).
     pub fn gather_velocity(&mut self, domain: &Domain, u: [&[f64]; 2], team: &Team) {
         timed(Phase::AdvectionVelocity, || {
             self.advection_velocity(domain, u, team)
         });
     }
 
-    /// Steps 2–4 after [`WindowedBody::gather_velocity`]: they read and write the
-    /// window's state only.
+    /// Steps 1–4 after [`WindowedBody::gather_velocity`]: ū mirrored at walls and
+    /// filtered, then the motion; they read and write the window's state only, so an
+    /// overlapped step runs them while any row of the grid is updated (on `sheet` the
+    /// filter had been ~7 µs of a step in which the helper's half of its pass gained
+    /// nothing over the leader's doing it alone).
     pub fn move_body(&mut self, domain: &Domain, team: &Team) -> Result<()> {
+        timed(Phase::AdvectionVelocity, || {
+            self.filter_velocity(domain, team)
+        });
         let [w, h] = self.size;
         let n = w * h;
         let work = &mut self.work;
@@ -542,20 +548,14 @@ impl WindowedBody {
         }
     }
 
-    /// ū = 1.5 u^(n−1) − 0.5 u^(n−2) on the window and its ring, mirrored at walls,
-    /// filtered; into `work.ubar` on the window's nodes.
+    /// ū = 1.5 u^(n−1) − 0.5 u^(n−2) on the window and its ring, into `work.ring`: NaN
+    /// beyond walls, for [`WindowedBody::filter_velocity`] to mirror.
     fn advection_velocity(&mut self, domain: &Domain, u: [&[f64]; 2], team: &Team) {
         let rs = self.ring_size();
         let mut ub = std::mem::take(&mut self.work.ring);
-        let unwrapped = |k: usize| {
-            (
-                self.origin[0] - RING + (k % rs[0]) as isize,
-                self.origin[1] - RING + (k / rs[0]) as isize,
-            )
-        };
         let mut columns = std::mem::take(&mut self.work.columns);
         domain.columns(self.origin[0] - RING, rs[0], &mut columns);
-        // Nodes beyond a wall start as NaN, for the mirror below to fill; a ring inside
+        // Nodes beyond a wall start as NaN, for the mirror to fill; a ring inside
         // the domain is written whole by the gather, and its last values can stay.
         let inside = columns.iter().all(Option::is_some)
             && domain.node(0, self.origin[1] - RING).is_some()
@@ -616,6 +616,21 @@ impl WindowedBody {
                 },
             );
         }
+        self.work.ring = ub;
+        self.work.columns = columns;
+    }
+
+    /// The ring of [`WindowedBody::advection_velocity`] mirrored at walls and filtered,
+    /// into `work.ubar` on the window's nodes.
+    fn filter_velocity(&mut self, domain: &Domain, team: &Team) {
+        let rs = self.ring_size();
+        let mut ub = std::mem::take(&mut self.work.ring);
+        let unwrapped = |k: usize| {
+            (
+                self.origin[0] - RING + (k % rs[0]) as isize,
+                self.origin[1] - RING + (k / rs[0]) as isize,
+            )
+        };
         // Walls: u_ghost = 2 u_w − u_mirror, along x first, then along y.
         for axis in 0..2 {
             if domain.periodic(axis) {
@@ -708,7 +723,6 @@ impl WindowedBody {
             });
         }
         work.ring = ub;
-        work.columns = columns;
     }
 
     /// Moves (and if needed grows) the window when the band nears its edge: centred on
