@@ -449,9 +449,9 @@ impl WindowedBody {
 
     /// Steps 1–4 after [`WindowedBody::gather_velocity`]: ū mirrored at walls and
     /// filtered, then the motion; they read and write the window's state only, so an
-    /// overlapped step runs them while any row of the grid is updated (on `sheet` the
-    /// filter had been ~7 µs of a step in which the helper's half of its pass gained
-    /// nothing over the leader's doing it alone).
+    /// overlapped step runs them while any row of the grid is updated (on `sheet`,
+    /// sharing the filter's pass with the helper had gained nothing over the leader's
+    /// doing it alone: 11.3 against 11.2 µs a step for the whole advection velocity).
     pub fn move_body(&mut self, domain: &Domain, team: &Team) -> Result<()> {
         timed(Phase::AdvectionVelocity, || {
             self.filter_velocity(domain, team)
@@ -837,7 +837,8 @@ impl WindowedBody {
     /// its divergence added to `f`, and the driving force `driving` removed where the
     /// body is (weighted by the node's H).
     /// `rho` is the density of the last step, `time` the step the force is for (the
-    /// anchor's θ is evaluated there); the runs of grid nodes written are appended to `forced`.
+    /// anchor's θ is evaluated there); the runs of grid nodes written are appended to
+    /// `forced`.
     pub fn add_force(
         &mut self,
         domain: &Domain,
@@ -990,8 +991,8 @@ impl WindowedBody {
         }
     }
 
-    /// The runs of grid nodes [`WindowedBody::scatter`] writes, appended to `forced` in its
-    /// order, without writing them (a [`RowSink`] did); each row checked against
+    /// The runs of grid nodes [`WindowedBody::scatter`] writes, appended to `forced` in
+    /// its order, without writing them (a [`RowSink`] did); each row checked against
     /// `allowed` as there.
     ///
     /// # Panics
