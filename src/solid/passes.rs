@@ -697,8 +697,10 @@ fn face_row(
         for (g, (h, p)) in run[normal][..len].iter_mut().zip(here.iter().zip(back)) {
             *g = h - p;
         }
-        for (f, g) in run[tangential][..len].iter_mut().enumerate() {
-            *g = (here_up[f] + back_up[f] - here_down[f] - back_down[f]) / 4.0;
+        let ups = here_up.iter().zip(back_up);
+        let downs = here_down.iter().zip(back_down);
+        for (g, ((hu, bu), (hd, bd))) in run[tangential][..len].iter_mut().zip(ups.zip(downs)) {
+            *g = (hu + bu - hd - bd) / 4.0;
         }
     }
     let [s0, s1, s2] = &mut *run_stress;
