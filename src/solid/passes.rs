@@ -59,14 +59,18 @@ pub(crate) fn stencil_flags(layer: &[u8], (w, h): (usize, usize), flags: &mut Ve
         for (o, &l) in out.iter_mut().zip(row) {
             *o = own(l);
         }
-        // Near pairs: a − 1 and a + 1; far pairs: a − 2 and a + 2.
-        for a in 1..w - 1 {
-            let both = own(row[a - 1]) & own(row[a + 1]);
-            out[a] |= ((both & HAS) * NEAR) | ((both & SOLID) * (SOLID_NEAR / SOLID));
+        // Near pairs: a − 1 and a + 1; far pairs: a − 2 and a + 2. Shifted slices
+        // zipped rather than indices, which kept the loops from vectorising.
+        let pairs = |reach: usize| row.iter().zip(&row[2 * reach..]);
+        for (o, (&l, &r)) in out[1..w - 1].iter_mut().zip(pairs(1)) {
+            let both = own(l) & own(r);
+            *o |= ((both & HAS) * NEAR) | ((both & SOLID) * (SOLID_NEAR / SOLID));
         }
-        for a in 2..w.saturating_sub(2) {
-            let both = own(row[a - 2]) & own(row[a + 2]);
-            out[a] |= ((both & HAS) * FAR) | ((both & SOLID) * (SOLID_FAR / SOLID));
+        if w >= 5 {
+            for (o, (&l, &r)) in out[2..w - 2].iter_mut().zip(pairs(2)) {
+                let both = own(l) & own(r);
+                *o |= ((both & HAS) * FAR) | ((both & SOLID) * (SOLID_FAR / SOLID));
+            }
         }
     }
     // The 3 × 3 block: its three rows each have the node and both neighbours. Bitwise
