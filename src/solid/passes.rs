@@ -840,9 +840,14 @@ fn divergence_row(
     let [fx, fy] = out;
     for (c, o) in [&mut *fx, &mut *fy].into_iter().enumerate() {
         let (across, below) = (&across[c][..w], &below[c + 1][..w]);
-        for a in span.clone() {
-            let right = if a + 1 < w { across[a + 1] } else { 0.0 };
-            o[a] = right - across[a];
+        // The nodes with a face to their right in the window, then the last column's.
+        let inner = span.start..span.end.min(w - 1).max(span.start);
+        let right = across.get(inner.start + 1..).unwrap_or(&[]);
+        for ((o, &r), &l) in o[inner.clone()].iter_mut().zip(right).zip(&across[inner]) {
+            *o = r - l;
+        }
+        if span.end == w && !span.is_empty() {
+            o[w - 1] = 0.0 - across[w - 1];
         }
         let o = &mut o[span.clone()];
         match above {
