@@ -35,9 +35,10 @@ const RING: isize = 2;
 /// this many image nodes on each side, so that every stencil (the widest is the band's
 /// least-squares window) sees periodic neighbours without wrapping indices.
 const SPAN_IMAGES: isize = 8;
-/// Rows beyond the band that the next step's force may reach ([`WindowedBody::grid_rows`]):
-/// one for the motion, one to spare.
-const MOTION_ROWS: isize = 2;
+/// Rows beyond those [`WindowedBody::grid_rows`] finds that the next step's force may
+/// reach, to spare: the nodes it looks for are already a step's motion (under a node,
+/// SPEC §5) beyond the blur.
+const MOTION_ROWS: isize = 1;
 
 /// The domain a window lives in.
 #[derive(Clone, Copy, Debug)]
@@ -962,11 +963,19 @@ impl WindowedBody {
         rows.clear();
         rows.resize(self.size[1], None);
         runs.clear();
+        // A row none of whose nodes or their 4-neighbours lies within the blur has a
+        // force of +0 everywhere (no face with H > 0, no H at a node): it adds nothing,
+        // and stays off the grid rows the step waits for (`grid_rows`).
+        let h = self.size[1];
+        let blurred: Vec<bool> = (0..h).map(|b| self.within_blur(b, 0.0)).collect();
+        let forced = |b: usize| blurred[b.saturating_sub(1)..(b + 2).min(h)].contains(&true);
         for b in owned(1) {
             let Some((_, gj)) = domain.node(0, self.origin[1] + b as isize) else {
                 continue;
             };
             let (columns, span) = (owned(0), &work.spans[b]);
+            let span = if forced(b) { span.clone() } else { 0..0 };
+            let span = &span;
             let first = runs.len();
             // Beyond its span a row's force is 0: the driving force stays as it is.
             let mut a = columns.start.max(span.start);
@@ -1065,26 +1074,37 @@ impl WindowedBody {
     }
 
     /// Marks in `rows` (one per grid row) the rows the force of the coming step may
-    /// reach: the rows of the band, widened by [`MOTION_ROWS`]. That force sits at band
-    /// nodes, and a step's motion (less than a node, SPEC §5) moves the solid, and with
-    /// it the band, by less than a row.
+    /// reach. A node's force comes from its own H and its four faces', so it is 0 unless
+    /// the node or a 4-neighbour lies within the blur ([`WindowedBody::within_blur`]);
+    /// a step's motion (less than a node, SPEC §5) moves φ by less than a node where it
+    /// is a distance, as it is outside the body. So the rows next to those with a node
+    /// of φ < w + 1 now, widened by [`MOTION_ROWS`]; the band's outer layers and the
+    /// margin beyond keep the driving force, and go with the fluid away from the body.
     pub fn grid_rows(&self, domain: &Domain, rows: &mut [bool]) {
-        let [w, h] = self.size;
-        let banded = |b: usize| {
-            self.layer[b * w..(b + 1) * w]
-                .iter()
-                .any(|&l| l != NO_LAYER)
-        };
-        let (Some(first), Some(last)) = ((0..h).find(|&b| banded(b)), (0..h).rfind(|&b| banded(b)))
+        let h = self.size[1];
+        let near = |b: usize| self.within_blur(b, 1.0);
+        let (Some(first), Some(last)) = ((0..h).find(|&b| near(b)), (0..h).rfind(|&b| near(b)))
         else {
             return;
         };
-        let (first, last) = (first as isize - MOTION_ROWS, last as isize + MOTION_ROWS);
+        let reach = 1 + MOTION_ROWS;
+        let (first, last) = (first as isize - reach, last as isize + reach);
         for b in first.max(0)..=last.min(h as isize - 1) {
             if let Some((_, gj)) = domain.node(0, self.origin[1] + b) {
                 rows[gj as usize] = true;
             }
         }
+    }
+
+    /// Whether row `b` has a node with d whose φ lies below the blur's half width plus
+    /// `beyond` (or is NaN, which the face pass also takes as within).
+    fn within_blur(&self, b: usize, beyond: f64) -> bool {
+        let w = self.size[0];
+        let level = self.blur + beyond;
+        self.phi[b * w..(b + 1) * w]
+            .iter()
+            .zip(&self.layer[b * w..(b + 1) * w])
+            .any(|(&p, &l)| l != NO_LAYER && (p < level || p.is_nan()))
     }
 
     /// Whether the body has an anchor (whose pull reads the fluid's density).
