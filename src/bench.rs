@@ -37,6 +37,10 @@ pub struct Measurement {
     pub gbps: f64,
     /// Percentage of the measured streaming-store roofline.
     pub roofline_pct: f64,
+    /// For a coupled case (`fsi/<case>`): its MLUPS as a percentage of the same grid's
+    /// without the body, as [`FsiPair::share_pct`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub of_fluid_pct: Option<f64>,
 }
 
 /// The roofline copy's result for one thread count.
@@ -131,8 +135,16 @@ pub fn bench_config(kernel: Variant, nx: usize, ny: usize, threads: usize, pin: 
 
 /// Times `sim.step()` and returns the median MLUPS over the repeats.
 pub fn time_steps(sim: &mut Simulation, timing: Timing) -> f64 {
-    let nodes = (sim.nx() * sim.ny()) as f64;
-    // Warm up for a tenth of the timed duration, and learn the step rate.
+    let steps = warm_up(sim, timing);
+    let rates = (0..timing.repeats.max(1))
+        .map(|_| timed_repeat(sim, steps, timing))
+        .collect();
+    median(rates)
+}
+
+/// Runs `sim` for a tenth of the timed duration, and returns how many steps one timed
+/// repeat takes at the rate it learnt.
+fn warm_up(sim: &mut Simulation, timing: Timing) -> u64 {
     let warm = Instant::now();
     let mut warm_steps = 0u64;
     let mut batch = 1;
@@ -142,20 +154,20 @@ pub fn time_steps(sim: &mut Simulation, timing: Timing) -> f64 {
         batch *= 2;
     }
     let per_step = warm.elapsed().as_secs_f64() / warm_steps as f64;
-    let steps = ((timing.min_time.as_secs_f64() / per_step).ceil() as u64).max(1);
-    let rates = (0..timing.repeats.max(1))
-        .map(|_| {
-            let start = Instant::now();
-            let mut done = 0;
-            while done < steps || start.elapsed() < timing.min_time {
-                let batch = (steps - done.min(steps)).max(1);
-                sim.run(batch);
-                done += batch;
-            }
-            nodes * done as f64 / start.elapsed().as_secs_f64() / 1e6
-        })
-        .collect();
-    median(rates)
+    ((timing.min_time.as_secs_f64() / per_step).ceil() as u64).max(1)
+}
+
+/// One timed repeat of at least `steps` steps and `timing.min_time`: its MLUPS.
+fn timed_repeat(sim: &mut Simulation, steps: u64, timing: Timing) -> f64 {
+    let nodes = (sim.nx() * sim.ny()) as f64;
+    let start = Instant::now();
+    let mut done = 0;
+    while done < steps || start.elapsed() < timing.min_time {
+        let batch = (steps - done.min(steps)).max(1);
+        sim.run(batch);
+        done += batch;
+    }
+    nodes * done as f64 / start.elapsed().as_secs_f64() / 1e6
 }
 
 /// Measures one variant at one size and thread count.
@@ -195,6 +207,7 @@ impl Measurement {
             mlups,
             gbps: mlups * BYTES_PER_UPDATE / 1e3,
             roofline_pct: 100.0 * mlups / roofline_mlups,
+            of_fluid_pct: None,
         }
     }
 }
@@ -294,27 +307,60 @@ impl FsiCase {
     }
 }
 
-/// Times a coupled case (kernel name `fsi/<case>`) or, with `with_body` false, the same
-/// grid and flow without its body (`fluid/<case>`, the kernel the fluid alone would
-/// pick), after `warm_up` steps so that the body has started to deform.
-pub fn measure_fsi(
+/// A coupled case timed beside its fluid alone.
+#[derive(Clone, Debug)]
+pub struct FsiPair {
+    /// The same grid and flow without the body (`fluid/<case>`, the kernel the fluid
+    /// alone would pick).
+    pub fluid: Measurement,
+    /// The coupled step (`fsi/<case>`).
+    pub coupled: Measurement,
+    /// The coupled MLUPS as a percentage of the fluid's: the median over the repeats of
+    /// each repeat's ratio.
+    pub share_pct: f64,
+}
+
+/// Times a coupled case and the same grid and flow without its body, each after 200
+/// steps (so that the body has started to deform), in alternating repeats: the two are
+/// compared by the ratio within each pair of repeats, so that a drift of the machine's
+/// speed (tens of per cent within minutes on a shared VM) weighs on both alike. The
+/// order within a pair alternates too.
+pub fn measure_fsi_pair(
     case: FsiCase,
-    with_body: bool,
     threads: usize,
     roofline_gbps: f64,
     timing: Timing,
-) -> Result<Measurement> {
-    let mut sim = Simulation::new(case.config(with_body, threads, timing.pin))?;
-    sim.try_run(200)?;
-    let mlups = time_steps(&mut sim, timing);
+) -> Result<FsiPair> {
+    let mut fluid = Simulation::new(case.config(false, threads, timing.pin))?;
+    let mut coupled = Simulation::new(case.config(true, threads, timing.pin))?;
+    for sim in [&mut fluid, &mut coupled] {
+        sim.try_run(200)?;
+    }
+    let steps = [warm_up(&mut fluid, timing), warm_up(&mut coupled, timing)];
+    let mut rates = [Vec::new(), Vec::new()];
+    for r in 0..timing.repeats.max(1) {
+        let order = if r % 2 == 0 { [0, 1] } else { [1, 0] };
+        for k in order {
+            let sim = if k == 0 { &mut fluid } else { &mut coupled };
+            rates[k].push(timed_repeat(sim, steps[k], timing));
+        }
+    }
     // A body that failed during the timing would have made it meaningless.
-    sim.try_run(0)?;
-    let kind = if with_body { "fsi" } else { "fluid" };
-    Ok(Measurement::new(
-        format!("{kind}/{}", case.name()),
-        &sim,
-        threads,
-        mlups,
-        roofline_gbps,
-    ))
+    coupled.try_run(0)?;
+    let ratios = rates[1].iter().zip(&rates[0]).map(|(c, f)| c / f).collect();
+    let share_pct = 100.0 * median(ratios);
+    let [fluid_rates, coupled_rates] = rates;
+    let row = |kind: &str, sim: &Simulation, rates: Vec<f64>| {
+        let name = format!("{kind}/{}", case.name());
+        Measurement::new(name, sim, threads, median(rates), roofline_gbps)
+    };
+    let coupled = Measurement {
+        of_fluid_pct: Some(share_pct),
+        ..row("fsi", &coupled, coupled_rates)
+    };
+    Ok(FsiPair {
+        fluid: row("fluid", &fluid, fluid_rates),
+        coupled,
+        share_pct,
+    })
 }

@@ -48,7 +48,8 @@ enum Command {
         #[arg(long)]
         no_pin: bool,
         /// Also time the full coupled step on `sheet` and `cavity-disc` (rows `fsi/<case>`),
-        /// each beside the same grid and flow without its body (`fluid/<case>`).
+        /// each beside the same grid and flow without its body (`fluid/<case>`), the two in
+        /// alternating repeats; the coupled share is the median of the repeats' ratios.
         #[arg(long)]
         fsi: bool,
     },
@@ -290,10 +291,11 @@ fn run_bench(
         println!();
         for case in bench::FsiCase::ALL {
             for (r, &t) in rooflines.iter().zip(threads) {
-                let fluid = bench::measure_fsi(case, false, t, r.gbps, timing)
-                    .map_err(|e| e.to_string())?;
-                let coupled =
-                    bench::measure_fsi(case, true, t, r.gbps, timing).map_err(|e| e.to_string())?;
+                let bench::FsiPair {
+                    fluid,
+                    coupled,
+                    share_pct,
+                } = bench::measure_fsi_pair(case, t, r.gbps, timing).map_err(|e| e.to_string())?;
                 for m in [&fluid, &coupled] {
                     println!(
                         "{:<24} {:>11} {:>7} {:>9.1} {:>8.1} {:>8.1}%",
@@ -306,11 +308,11 @@ fn run_bench(
                     );
                 }
                 println!(
-                    "{:<24} {:>11} {:>7} {:>8.1}% of fluid/{}",
+                    "{:<24} {:>11} {:>7} {:>8.1}% of fluid/{} (median ratio of paired repeats)",
                     format!("fsi/{}", case.name()),
                     "",
                     t,
-                    100.0 * coupled.mlups / fluid.mlups,
+                    share_pct,
                     case.name()
                 );
                 rows.push(fluid);

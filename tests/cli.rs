@@ -152,6 +152,23 @@ fn bench_fsi_adds_the_coupled_cases_beside_their_fluid() {
             (Some(nx), Some(ny))
         );
         assert!(row["mlups"].as_f64().unwrap() > 0.0);
+        // With one repeat the share is that pair's ratio: the two rows' MLUPS.
+        let share = row.get("of_fluid_pct").and_then(|v| v.as_f64());
+        if let Some(case) = kernel.strip_prefix("fsi/") {
+            let fluid = rows
+                .iter()
+                .find(|r| r["kernel"] == format!("fluid/{case}").as_str())
+                .expect("the coupled case's fluid row");
+            let expected =
+                100.0 * row["mlups"].as_f64().unwrap() / fluid["mlups"].as_f64().unwrap();
+            let share = share.expect("a coupled row gives its share of the fluid's");
+            assert!(
+                (share - expected).abs() < 1e-9 * expected,
+                "{kernel}: {share} vs {expected}"
+            );
+        } else {
+            assert_eq!(share, None, "{kernel} is no coupled row");
+        }
     }
     std::fs::remove_dir_all(&dir).ok();
 }
