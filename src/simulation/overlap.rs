@@ -1,8 +1,9 @@
 //! The coupled step with the in-place kernel, overlapped with the fluid away from the
 //! bodies.
 //!
-//! The LB update of a grid row that no body's force can reach (beyond the band's rows,
-//! widened for one step's motion) takes the driving force, known before the solid step
+//! The LB update of a grid row that no body's force can reach (beyond the rows next to
+//! nodes within the blur, widened for one step's motion: `WindowedBody::grid_rows`)
+//! takes the driving force, known before the solid step
 //! begins; and the solid step, once it has read the fluid's velocity, reads nothing of
 //! the lattice (an unanchored body's). So those rows are the team's background work
 //! ([`Team::with_background`]) while the leader resets the force, moves the bodies and
