@@ -368,3 +368,57 @@ fn body_fields_copy_into_caller_arrays() {
             .is_err()
     );
 }
+
+/// An anchor's pull reaches every node with d whose ξ lies near the pivot, wherever the
+/// pivot is: here in the band above a body, beyond the rows next to its blur (whose
+/// elastic force is 0, and which the force's bookkeeping may otherwise leave out). In
+/// fluid at rest, after one step d is still 0 (ū = 0), so the pull there is the formula
+/// of SPEC §4 at ξ = x with ρ = 1.
+#[test]
+fn an_anchor_pulls_band_nodes_beyond_the_blur() {
+    use lbrmt_kernels::stress::{BLUR_HALF_WIDTH, smoothed_heaviside};
+    let mut config = Config::new(40, 48, 0.8);
+    let mut body = Body::whole_domain(1e-3, 3e-3);
+    body.shape = BodyShape::Rectangle {
+        center: [20.0, 20.0],
+        width: 10.0,
+        height: 10.0,
+    };
+    // The body's top edge is at y = 25; the pivot 4 nodes above it, in layers 4 and 5.
+    let anchor = lbrmt::Anchor {
+        center: [20.0, 29.0],
+        radius: 1.0,
+        amplitude: 0.5,
+        period: 8.0,
+    };
+    body.anchor = Some(anchor);
+    config.bodies = vec![body];
+    let mut sim = Simulation::new(config).unwrap();
+    sim.run(1);
+    assert!(sim.failure().is_none(), "{:?}", sim.failure());
+    let (s, c) = anchor.angle(1.0).sin_cos();
+    let [fx, fy] = sim.force();
+    let mut pulled = 0;
+    for (i, j) in [(19, 28), (20, 28), (19, 29), (20, 29)] {
+        let x = [i as f64 + 0.5, j as f64 + 0.5];
+        let rel = [x[0] - anchor.center[0], x[1] - anchor.center[1]];
+        let h = smoothed_heaviside(rel[0].hypot(rel[1]) - anchor.radius, BLUR_HALF_WIDTH);
+        let target = [
+            anchor.center[0] + c * rel[0] - s * rel[1],
+            anchor.center[1] + s * rel[0] + c * rel[1],
+        ];
+        let k = lbrmt::solid::ANCHOR_STIFFNESS * h;
+        let expected = [k * (target[0] - x[0]), k * (target[1] - x[1])];
+        let got = [fx.at(i, j), fy.at(i, j)];
+        for a in 0..2 {
+            assert!(
+                (got[a] - expected[a]).abs() <= 1e-12 * expected[0].hypot(expected[1]),
+                "node ({i}, {j}) component {a}: {} vs {}",
+                got[a],
+                expected[a]
+            );
+        }
+        pulled += usize::from(expected[0].hypot(expected[1]) > 1e-4);
+    }
+    assert_eq!(pulled, 4, "every node checked is pulled");
+}

@@ -965,9 +965,14 @@ impl WindowedBody {
         runs.clear();
         // A row none of whose nodes or their 4-neighbours lies within the blur has a
         // force of +0 everywhere (no face with H > 0, no H at a node): it adds nothing,
-        // and stays off the grid rows the step waits for (`grid_rows`).
+        // and stays off the grid rows the step waits for (`grid_rows`). But for an
+        // anchor's pull, which reaches any node with d whose ξ lies near the pivot,
+        // wherever the pivot is.
         let h = self.size[1];
-        let blurred: Vec<bool> = (0..h).map(|b| self.within_blur(b, 0.0)).collect();
+        let anchored = self.anchor.is_some();
+        let blurred: Vec<bool> = (0..h)
+            .map(|b| anchored || self.within_blur(b, 0.0))
+            .collect();
         let forced = |b: usize| blurred[b.saturating_sub(1)..(b + 2).min(h)].contains(&true);
         for b in owned(1) {
             let Some((_, gj)) = domain.node(0, self.origin[1] + b as isize) else {
