@@ -42,12 +42,7 @@ impl Arrays {
 
     /// One sweep of the fused kernel over every row, then the buffers swap.
     fn sweep(&mut self, kernel: Variant) {
-        let Variant::Fused {
-            width,
-            stores,
-            specialisation,
-        } = kernel
-        else {
+        let Some((width, stores, specialisation)) = kernel.fused_parts() else {
             unreachable!("only fused variants are swept");
         };
         let s = self.shape;

@@ -2,7 +2,7 @@
 
 use crate::boundary::Boundaries;
 use crate::error::{Error, Result, finite, positive};
-use lbrmt_kernels::Variant;
+use lbrmt_kernels::{Specialisation, Variant};
 
 /// The largest grid accepted, in nodes: about 23 arrays of 8 bytes per node, so this is
 /// already ≈ 200 GB; anything larger is a typo, not a simulation.
@@ -167,17 +167,29 @@ impl Config {
         if !self.labels.is_empty() {
             check_labels(&self.labels, nodes, self.materials.len())?;
         }
-        match &self.forcing {
-            Forcing::Uniform([fx, fy]) => {
-                finite("force.x", *fx)?;
-                finite("force.y", *fy)?;
-            }
-            Forcing::Field { fx, fy } => {
-                check_field("force.x", fx, nodes, finite)?;
-                check_field("force.y", fy, nodes, finite)?;
-            }
+        check_forcing(&self.forcing, nodes, !self.bodies.is_empty())?;
+        if let Some(kernel) = self.kernel {
+            let per_node = !self.bodies.is_empty()
+                || matches!(self.forcing, Forcing::Field { .. })
+                || self.labels.windows(2).any(|w| w[0] != w[1]);
+            check_kernel(kernel, !per_node)?;
         }
         crate::solid::validate(&self.bodies, &self.boundaries, nodes)?;
+        let whole_with_tau = self
+            .bodies
+            .iter()
+            .position(|b| b.shape == crate::solid::BodyShape::WholeDomain && b.tau.is_some());
+        if let Some(k) = whole_with_tau
+            && !self.labels.is_empty()
+        {
+            return Err(Error::Conflict {
+                first: format!("bodies[{k}].tau (a body filling the whole domain)"),
+                second: "labels".into(),
+                why: "every node of such a body relaxes with its τ, which leaves no node to \
+                      the labels: give the τ as the body's or as labels and materials, not both"
+                    .into(),
+            });
+        }
         match &self.initial {
             Initial::Uniform { rho, u } => {
                 positive("initial.rho", *rho)?;
@@ -192,6 +204,46 @@ impl Config {
         }
         Ok(())
     }
+}
+
+/// Refuses a non-finite force, a field of the wrong size, and a per-node field together
+/// with bodies: with bodies the driving force is applied where there is fluid, which
+/// only a uniform force can say.
+pub(crate) fn check_forcing(forcing: &Forcing, nodes: usize, with_bodies: bool) -> Result<()> {
+    match forcing {
+        Forcing::Uniform([fx, fy]) => {
+            finite("force.x", *fx)?;
+            finite("force.y", *fy)?;
+        }
+        Forcing::Field { fx, fy } => {
+            check_field("force.x", fx, nodes, finite)?;
+            check_field("force.y", fy, nodes, finite)?;
+            if with_bodies {
+                return Err(Error::out_of_range(
+                    "forcing",
+                    "a per-node field",
+                    "with bodies the driving force must be uniform (it is applied where there is fluid)",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a `/uniform` kernel for coefficients that vary per node: it holds one force
+/// and one τ in registers.
+pub(crate) fn check_kernel(kernel: Variant, uniform: bool) -> Result<()> {
+    if kernel.specialisation() == Some(Specialisation::Uniform) && !uniform {
+        return Err(Error::Conflict {
+            first: format!("kernel = {kernel}"),
+            second: "a per-node force or material labels".into(),
+            why: format!(
+                "a /uniform kernel needs the same force and τ on every node: use {}",
+                kernel.with_specialisation(Specialisation::Field)
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// τ must exceed ½: at ½ the viscosity vanishes and below it turns negative.

@@ -4,7 +4,7 @@
 use std::fmt;
 
 /// What went wrong.
-#[derive(Debug, thiserror::Error)]
+#[derive(Clone, Debug, thiserror::Error)]
 pub enum Error {
     /// A parameter lies outside its allowed range.
     #[error("{name} = {value} is out of range: {allowed}")]
@@ -65,6 +65,9 @@ pub enum Error {
         /// What went wrong, with the node and the way out where there is one.
         what: String,
     },
+    /// A step was asked of a simulation whose run had already stopped: why it stopped.
+    #[error("the run stopped earlier: {0}")]
+    Stopped(Box<Error>),
 }
 
 impl Error {

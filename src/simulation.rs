@@ -1,8 +1,8 @@
 //! `Simulation`: a validated configuration, its lattice, and the time loop.
 
 use crate::boundary::{Boundaries, fill_ghosts, fill_ghosts_but_periodic_x, fold_after_stream};
-use crate::config::{Config, Forcing, Initial, check_field, check_labels};
-use crate::error::{Error, Result, finite};
+use crate::config::{Config, Forcing, Initial, check_forcing, check_kernel, check_labels};
+use crate::error::{Error, Result};
 use crate::lattice::{Field, Lattice, Shape};
 use crate::solid::{Domain, Solid, SolidState, WindowedBody};
 use crate::step::{
@@ -273,13 +273,6 @@ impl Simulation {
             sim.store_labels(&labels);
         }
         if !config.bodies.is_empty() {
-            if matches!(config.forcing, Forcing::Field { .. }) {
-                return Err(Error::out_of_range(
-                    "forcing",
-                    "a per-node field",
-                    "with bodies the driving force must be uniform (it is applied where there is fluid)",
-                ));
-            }
             let domain = sim.domain();
             let (u, _) = sim.lattice.velocity_and_force_mut();
             let mut solids = Vec::with_capacity(config.bodies.len());
@@ -332,24 +325,7 @@ impl Simulation {
 
     /// Replaces the force density used from the next step on.
     pub fn set_forcing(&mut self, forcing: &Forcing) -> Result<()> {
-        let nodes = self.nx() * self.ny();
-        match forcing {
-            Forcing::Uniform([fx, fy]) => {
-                finite("force.x", *fx)?;
-                finite("force.y", *fy)?;
-            }
-            Forcing::Field { fx, fy } => {
-                check_field("force.x", fx, nodes, finite)?;
-                check_field("force.y", fy, nodes, finite)?;
-                if !self.solids.is_empty() {
-                    return Err(Error::out_of_range(
-                        "forcing",
-                        "a per-node field",
-                        "with bodies the driving force must be uniform (it is applied where there is fluid)",
-                    ));
-                }
-            }
-        }
+        check_forcing(forcing, self.nx() * self.ny(), !self.solids.is_empty())?;
         let before = self.coefficients.uniform_force;
         self.store_forcing(forcing);
         if let Err(e) = self.check_kernel() {
@@ -385,20 +361,8 @@ impl Simulation {
     /// Refuses a named `/uniform` kernel when the force or τ varies per node.
     fn check_kernel(&self) -> Result<()> {
         match self.requested {
-            Some(v)
-                if v.specialisation() == Some(Specialisation::Uniform)
-                    && !self.coefficients.is_uniform() =>
-            {
-                Err(Error::Conflict {
-                    first: format!("kernel = {v}"),
-                    second: "a per-node force or material labels".into(),
-                    why: format!(
-                        "a /uniform kernel needs the same force and τ on every node: use {}",
-                        v.with_specialisation(Specialisation::Field)
-                    ),
-                })
-            }
-            _ => Ok(()),
+            Some(kernel) => check_kernel(kernel, self.coefficients.is_uniform()),
+            None => Ok(()),
         }
     }
 
@@ -426,13 +390,7 @@ impl Simulation {
     /// fluid rows away from every body may already have taken it.
     pub fn try_run(&mut self, n: u64) -> Result<()> {
         if let Some(e) = &self.failure {
-            return Err(Error::Solid {
-                body: match e {
-                    Error::Solid { body, .. } => *body,
-                    _ => 0,
-                },
-                what: format!("the run stopped earlier: {e}"),
-            });
+            return Err(Error::Stopped(Box::new(e.clone())));
         }
         let workers = std::sync::Arc::clone(&self.workers);
         workers.with_team(|team| self.advance(team, n))
@@ -457,12 +415,8 @@ impl Simulation {
         let kernel = self.stepping_kernel();
         let mut left = n;
         while left > 0 {
-            match kernel {
-                Variant::Fused {
-                    width,
-                    stores: Stores::InPlace,
-                    specialisation,
-                } if left >= 2 => {
+            match kernel.fused_parts() {
+                Some((width, Stores::InPlace, specialisation)) if left >= 2 => {
                     for kind in [InPlaceStep::Stream, InPlaceStep::Local] {
                         if team.members() > 1 && self.can_overlap() {
                             self.overlapped_half(team, width, specialisation, kind)?;
@@ -817,16 +771,12 @@ impl Simulation {
     }
 
     fn one_step(&mut self, team: &Team, kernel: Variant) {
-        match kernel {
-            Variant::Reference => {
+        match kernel.fused_parts() {
+            None => {
                 reference_step(&mut self.lattice, &self.coefficients);
                 fill_ghosts(&mut self.lattice, &self.boundaries);
             }
-            Variant::Fused {
-                width,
-                stores,
-                specialisation,
-            } => {
+            Some((width, stores, specialisation)) => {
                 fused_step(
                     &mut self.lattice,
                     &self.tiling,
@@ -895,23 +845,24 @@ impl Simulation {
     }
 
     /// The kernel variant computing the steps: the one named in the configuration, or
-    /// else the fastest correct one: eight lanes in place (AA), `/uniform` when force
-    /// and τ are the same on every node, `/field` otherwise.
+    /// else eight lanes in place (AA), `/uniform` when force and τ are the same on every
+    /// node, `/field` otherwise.
     ///
-    /// In place is fastest at every size measured on the 2-core VM (`lbrmt bench
-    /// --kernels fused-f64x8/uniform,fused-f64x8-aa/uniform,fused-f64x8-nt/uniform`,
-    /// 2 threads, MLUPS): 300×100 378 / 459 / –, 1024² – / 322 / 200, 4096² – / 216 / 182.
-    /// In cache it halves the footprint; beyond, its stores hit lines just read, so it
-    /// saves the write-allocate traffic that streaming stores exist to avoid.
+    /// In place because it moves the least memory: in cache it halves the footprint,
+    /// beyond it its stores hit lines just read, saving the write-allocate traffic. The
+    /// lane width is a fixed choice, not the fastest everywhere: eight lanes led on the
+    /// AVX-512 machine, while on an AVX2 machine four lanes are as fast or faster beyond
+    /// the caches (`docs/performance.md` has the measurements; `lbrmt bench` compares
+    /// the variants on the machine at hand).
     pub fn kernel(&self) -> Variant {
-        self.requested.unwrap_or(Variant::Fused {
-            width: Width::X8,
-            stores: Stores::InPlace,
-            specialisation: if self.coefficients.is_uniform() {
+        self.requested.unwrap_or_else(|| {
+            let specialisation = if self.coefficients.is_uniform() {
                 Specialisation::Uniform
             } else {
                 Specialisation::Field
-            },
+            };
+            Variant::fused_kernel(Width::X8, Stores::InPlace, specialisation)
+                .expect("eight lanes in place are always built")
         })
     }
 
@@ -923,13 +874,9 @@ impl Simulation {
     /// one τ then skips the per-node label look-up of ω (`examples/fsi_steps sheet` on 2
     /// threads, four interleaved runs: a row's update 1 357–1 500 → 1 276–1 338 ns).
     fn stepping_kernel(&self) -> Variant {
-        match self.kernel() {
-            Variant::Fused { width, stores, .. } if self.requested.is_none() => Variant::Fused {
-                width,
-                stores,
-                specialisation: Specialisation::Uniform,
-            },
-            kernel => kernel,
+        match self.requested {
+            None => self.kernel().with_specialisation(Specialisation::Uniform),
+            Some(kernel) => kernel,
         }
     }
 

@@ -105,7 +105,7 @@ fn every_fused_variant_agrees_with_the_reference() {
         for (bname, b) in boundaries() {
             for spec in [Specialisation::Uniform, Specialisation::Field] {
                 let config = case(nx, ny, b, spec);
-                let (ref_one, ref_long) = run(&config, Variant::Reference, 1, ny);
+                let (ref_one, ref_long) = run(&config, Variant::REFERENCE, 1, ny);
                 for kernel in Variant::fused().filter(|v| v.specialisation() == Some(spec)) {
                     for height in [1, 5, ny] {
                         let (one, long) = run(&config, kernel, 1, height);

@@ -214,3 +214,57 @@ fn shaped_bodies_outside_the_domain_too_close_or_with_unsupported_options_are_re
     config.bodies = vec![b];
     refused(config, &["bodies[0].tau = 0.5"]);
 }
+
+/// What `Simulation::new` refuses, `Config::validate` refuses first, before anything is
+/// allocated: a per-node force field with bodies, and a whole-domain body with a τ of
+/// its own together with labels (which its τ would silently replace).
+#[test]
+fn validate_refuses_what_new_refuses() {
+    use lbrmt::Body;
+    let n = 16;
+    let mut config = Config::new(n, n, 0.8);
+    config.bodies = vec![Body::whole_domain(1e-3, 0.0)];
+    config.forcing = Forcing::Field {
+        fx: vec![0.0; n * n],
+        fy: vec![0.0; n * n],
+    };
+    let msg = config.validate().unwrap_err().to_string();
+    assert!(
+        msg.contains("forcing") && msg.contains("must be uniform"),
+        "{msg}"
+    );
+    refused(config, &["forcing", "must be uniform"]);
+
+    let mut config = Config::new(n, n, 0.8);
+    let mut body = Body::whole_domain(1e-3, 0.0);
+    body.tau = Some(1.2);
+    config.bodies = vec![body];
+    config.materials = vec![0.9];
+    config.labels = vec![1; n * n];
+    let msg = config.validate().unwrap_err().to_string();
+    assert!(
+        msg.contains("bodies[0].tau") && msg.contains("labels"),
+        "{msg}"
+    );
+    refused(config, &["bodies[0].tau", "labels"]);
+}
+
+/// A named `/uniform` kernel with coefficients that vary per node is refused by
+/// `Config::validate`, naming the `/field` kernel to use instead.
+#[test]
+fn validate_refuses_a_uniform_kernel_for_per_node_coefficients() {
+    let n = 16;
+    let uniform: lbrmt::Variant = "fused-f64x8-aa/uniform".parse().unwrap();
+    let mut config = Config::new(n, n, 0.8);
+    config.kernel = Some(uniform);
+    config.validate().unwrap();
+    config.materials = vec![1.1];
+    config.labels = (0..n * n).map(|k| (k % 2) as u8).collect();
+    let msg = config.validate().unwrap_err().to_string();
+    assert!(msg.contains("fused-f64x8-aa/field"), "{msg}");
+    config.labels = vec![1; n * n];
+    config.validate().unwrap();
+    config.bodies = vec![lbrmt::Body::whole_domain(1e-3, 0.0)];
+    let msg = config.validate().unwrap_err().to_string();
+    assert!(msg.contains("kernel = fused-f64x8-aa/uniform"), "{msg}");
+}

@@ -422,3 +422,40 @@ fn an_anchor_pulls_band_nodes_beyond_the_blur() {
     }
     assert_eq!(pulled, 4, "every node checked is pulled");
 }
+
+/// Once a run has stopped, later steps report why it stopped, whatever the error: the
+/// first failure itself, not a new one blamed on body 0.
+#[test]
+fn a_stopped_run_reports_its_own_failure_on_later_steps() {
+    let n = 64;
+    let mut config = Config::new(n, n, 0.8);
+    config.boundaries = lbrmt::Boundaries::periodic();
+    let mut disc = Body::whole_domain(1e-3, 0.0);
+    disc.shape = BodyShape::Disc {
+        center: [32.0, 32.0],
+        radius: 8.0,
+    };
+    disc.band_layers = Some(12);
+    // A second body far from the first, so that the failing one is body 1.
+    let mut other = disc.clone();
+    other.shape = BodyShape::Rectangle {
+        center: [32.0, 4.0],
+        width: 40.0,
+        height: 5.0,
+    };
+    other.band_layers = None;
+    config.bodies = vec![other, disc];
+    // Six nodes a step: far beyond what a lattice Boltzmann flow represents, so the
+    // disc's band cannot follow it.
+    config.initial = Initial::Uniform {
+        rho: 1.0,
+        u: [0.0, 6.0],
+    };
+    let mut sim = Simulation::new(config).unwrap();
+    sim.run(20);
+    let first = sim.failure().cloned().expect("the run stops");
+    match sim.try_run(1) {
+        Err(lbrmt::Error::Stopped(why)) => assert_eq!(why.to_string(), first.to_string()),
+        other => panic!("expected the earlier failure, got {other:?}"),
+    }
+}

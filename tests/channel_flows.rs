@@ -52,7 +52,7 @@ fn poiseuille_error(ny: usize, tau: f64, kernel: Option<Variant>) -> f64 {
 }
 
 /// The scalar reference and the default (fastest) kernel.
-const KERNELS: [Option<Variant>; 2] = [Some(Variant::Reference), None];
+const KERNELS: [Option<Variant>; 2] = [Some(Variant::REFERENCE), None];
 
 fn check_poiseuille(tau: f64) {
     for kernel in KERNELS {

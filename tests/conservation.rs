@@ -19,7 +19,7 @@ fn random_flow(nx: usize, ny: usize, boundaries: Boundaries, seed: u64) -> Confi
 }
 
 fn assert_mass_conserved(config: Config) {
-    for kernel in [Some(lbrmt::Variant::Reference), None] {
+    for kernel in [Some(lbrmt::Variant::REFERENCE), None] {
         let mut config = config.clone();
         config.kernel = kernel;
         assert_mass_conserved_with(config);
@@ -64,7 +64,7 @@ fn closed_box_conserves_mass() {
 /// Checked on the accumulated gain, P(n) − P(0) = n ΣF, so that the round-off of one
 /// step's sums (≈ 1e-14 of Σρu) does not swamp a single step's gain.
 fn assert_momentum_gain(config: Config, total_force: [f64; 2]) {
-    for kernel in [Some(lbrmt::Variant::Reference), None] {
+    for kernel in [Some(lbrmt::Variant::REFERENCE), None] {
         let mut config = config.clone();
         config.kernel = kernel;
         assert_momentum_gain_with(config, total_force);

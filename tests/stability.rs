@@ -35,27 +35,21 @@ fn without_the_filter_the_same_box_blows_up() {
     assert!(outcome.grew(), "{outcome:?}");
 }
 
+/// The envelope that gates user cases, pinned at both its edges for every τ and κ/G it
+/// records: the largest stable G of each row does not grow, and the next G of the
+/// sweep (its first unstable one) does. The whole sweep is the ignored test below.
 #[test]
 fn the_recorded_envelope_holds_at_its_edges() {
-    // Half the largest stable G calms or at least decays; the first unstable G grows.
-    for row in ENVELOPE.iter().filter(|r| r.tau == 0.8) {
+    for row in &ENVELOPE {
         let kappa = |g: f64| row.kappa_over_g * g;
-        let inside = run_noise_box(
-            row.tau,
-            row.largest_stable_g / 2.0,
-            kappa(row.largest_stable_g / 2.0),
-            true,
-        )
-        .unwrap();
+        let g = row.largest_stable_g;
+        let inside = run_noise_box(row.tau, g, kappa(g), true).unwrap();
         assert!(!inside.grew(), "{row:?}: {inside:?}");
-        let outside = run_noise_box(
-            row.tau,
-            row.first_unstable_g,
-            kappa(row.first_unstable_g),
-            true,
-        )
-        .unwrap();
-        assert!(outside.grew(), "{row:?}: {outside:?}");
+        if row.first_unstable_g.is_finite() {
+            let g = row.first_unstable_g;
+            let outside = run_noise_box(row.tau, g, kappa(g), true).unwrap();
+            assert!(outside.grew(), "{row:?}: {outside:?}");
+        }
     }
 }
 

@@ -48,7 +48,7 @@ fn amplitude(sim: &Simulation, mode_x: &[f64], mode_y: &[f64]) -> f64 {
 #[test]
 fn velocity_amplitude_decays_at_two_nu_k_squared() {
     // The scalar reference and the default (fastest) kernel.
-    for kernel in [Some(lbrmt::Variant::Reference), None] {
+    for kernel in [Some(lbrmt::Variant::REFERENCE), None] {
         decay_rate_with(kernel);
     }
 }

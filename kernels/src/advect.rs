@@ -222,16 +222,13 @@ pub fn rate_row_lanes(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::rngs::Xoshiro256PlusPlus;
+    use rand::{RngExt, SeedableRng};
 
     #[test]
     fn lanes_are_the_reference_bit_for_bit() {
-        let mut state = 11u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rng: Xoshiro256PlusPlus = SeedableRng::seed_from_u64(11);
+        let mut next = || rng.random_range(-0.5..0.5);
         // 21 nodes: two packs of eight and a remainder, taken as the last whole pack;
         // 5: shorter than a pack; signs of u and v mixed.
         for n in [21, 5] {
@@ -271,13 +268,8 @@ mod tests {
 
     #[test]
     fn masked_eno2_is_eno2_with_every_node_and_exact_for_lines_with_any() {
-        let mut state = 7u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rng: Xoshiro256PlusPlus = SeedableRng::seed_from_u64(7);
+        let mut next = || rng.random_range(-0.5..0.5);
         for _ in 0..1000 {
             let q: [f64; 5] = std::array::from_fn(|_| next());
             let u = next();

@@ -14,24 +14,24 @@ pub enum Specialisation {
     Field,
 }
 
-/// A way of computing the LB step. Every variant is held to [`Variant::Reference`] by the
-/// agreement tests.
+/// A way of computing the LB step: the scalar reference or one of the fused kernels of
+/// [`Variant::all`], chosen by name (`"fused-f64x8-aa/uniform".parse()`). Only the
+/// listed kernels can be named or built. Every variant is held to
+/// [`Variant::REFERENCE`] by the agreement tests.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Variant {
-    /// Separate scalar passes (stream; moments; equilibrium and collision), written
-    /// plainly: the yardstick.
+pub struct Variant(Kind);
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum Kind {
     Reference,
-    /// The fused one-pass row kernel of [`crate::fused`].
     Fused {
-        /// Nodes per instruction.
-        width: Width,
-        /// Ordinary or streaming (non-temporal) population stores.
-        stores: Stores,
-        /// Which coefficients it reads per node.
+        family: usize,
         specialisation: Specialisation,
     },
 }
 
+/// The fused kernels: lane width, stores, name. A `Kind::Fused` indexes this table, so
+/// every variant that exists is one of these.
 const FUSED: [(Width, Stores, &str); 6] = [
     (Width::Scalar, Stores::Cached, "fused-scalar"),
     (Width::X4, Stores::Cached, "fused-f64x4"),
@@ -41,24 +41,28 @@ const FUSED: [(Width, Stores, &str); 6] = [
     (Width::X8, Stores::InPlace, "fused-f64x8-aa"),
 ];
 
+fn available(family: usize) -> bool {
+    FUSED[family].1 != Stores::Streaming || STREAMING_AVAILABLE
+}
+
 static ALL: std::sync::LazyLock<Vec<Variant>> = std::sync::LazyLock::new(|| {
-    let mut all = vec![Variant::Reference];
-    for (width, stores, _) in FUSED {
-        if stores == Stores::Streaming && !STREAMING_AVAILABLE {
-            continue;
-        }
+    let mut all = vec![Variant::REFERENCE];
+    for family in (0..FUSED.len()).filter(|&f| available(f)) {
         for specialisation in [Specialisation::Uniform, Specialisation::Field] {
-            all.push(Variant::Fused {
-                width,
-                stores,
+            all.push(Variant(Kind::Fused {
+                family,
                 specialisation,
-            });
+            }));
         }
     }
     all
 });
 
 impl Variant {
+    /// Separate scalar passes (stream; moments; equilibrium and collision), written
+    /// plainly: the yardstick.
+    pub const REFERENCE: Variant = Variant(Kind::Reference);
+
     /// Every variant this build provides.
     pub fn all() -> &'static [Variant] {
         &ALL
@@ -69,49 +73,66 @@ impl Variant {
         Self::all()
             .iter()
             .copied()
-            .filter(|v| *v != Variant::Reference)
+            .filter(|v| *v != Variant::REFERENCE)
+    }
+
+    /// The fused kernel of this lane width and stores, if the build provides one.
+    pub fn fused_kernel(
+        width: Width,
+        stores: Stores,
+        specialisation: Specialisation,
+    ) -> Option<Variant> {
+        let family = FUSED
+            .iter()
+            .position(|&(w, s, _)| w == width && s == stores)?;
+        available(family).then_some(Variant(Kind::Fused {
+            family,
+            specialisation,
+        }))
+    }
+
+    /// A fused variant's lane width, stores and specialisation; `None` for the reference.
+    pub fn fused_parts(self) -> Option<(Width, Stores, Specialisation)> {
+        match self.0 {
+            Kind::Reference => None,
+            Kind::Fused {
+                family,
+                specialisation,
+            } => Some((FUSED[family].0, FUSED[family].1, specialisation)),
+        }
     }
 
     /// The variant's full name, as accepted by [`Variant::from_str`], e.g.
     /// `fused-f64x8/uniform`.
     pub fn name(self) -> String {
-        match self {
-            Variant::Reference => "reference".into(),
-            Variant::Fused {
-                width,
-                stores,
+        match self.0 {
+            Kind::Reference => "reference".into(),
+            Kind::Fused {
+                family,
                 specialisation,
             } => {
-                let family = FUSED
-                    .iter()
-                    .find(|(w, s, _)| *w == width && *s == stores)
-                    .map_or("fused-unknown", |(_, _, name)| name);
                 let suffix = match specialisation {
                     Specialisation::Uniform => "uniform",
                     Specialisation::Field => "field",
                 };
-                format!("{family}/{suffix}")
+                format!("{}/{suffix}", FUSED[family].2)
             }
         }
     }
 
     /// The specialisation of a fused variant; the reference handles any coefficients.
     pub fn specialisation(self) -> Option<Specialisation> {
-        match self {
-            Variant::Reference => None,
-            Variant::Fused { specialisation, .. } => Some(specialisation),
-        }
+        self.fused_parts().map(|(_, _, s)| s)
     }
 
     /// The same kernel with another specialisation (the reference is returned as is).
     pub fn with_specialisation(self, specialisation: Specialisation) -> Variant {
-        match self {
-            Variant::Reference => Variant::Reference,
-            Variant::Fused { width, stores, .. } => Variant::Fused {
-                width,
-                stores,
+        match self.0 {
+            Kind::Reference => self,
+            Kind::Fused { family, .. } => Variant(Kind::Fused {
+                family,
                 specialisation,
-            },
+            }),
         }
     }
 }
@@ -165,5 +186,26 @@ mod tests {
         let err = "fused-f64x16".parse::<Variant>().unwrap_err();
         assert!(err.to_string().contains("fused-f64x16"));
         assert!(err.to_string().contains("fused-f64x8/uniform"));
+    }
+
+    #[test]
+    fn only_listed_kernels_can_be_built() {
+        // Four lanes with streaming stores, scalar in place: not in the list.
+        for (width, stores) in [
+            (Width::X4, Stores::Streaming),
+            (Width::Scalar, Stores::InPlace),
+            (Width::Scalar, Stores::Streaming),
+        ] {
+            assert_eq!(
+                Variant::fused_kernel(width, stores, Specialisation::Uniform),
+                None
+            );
+        }
+        for &v in Variant::all() {
+            if let Some((w, s, spec)) = v.fused_parts() {
+                assert_eq!(Variant::fused_kernel(w, s, spec), Some(v));
+            }
+            assert!(!v.name().contains("unknown"), "{v}");
+        }
     }
 }

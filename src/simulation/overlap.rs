@@ -205,7 +205,7 @@ impl Simulation {
                     if let Solid::Windowed(w) = solid {
                         w.move_body(&domain, team)?;
                         w.window_force(&domain, (driving, None, time), team, Some(&sink))?;
-                        w.forced_nodes(&domain, &mut forced, &busy);
+                        w.forced_nodes(&domain, &mut forced, &busy)?;
                     }
                 }
                 Ok(forced)

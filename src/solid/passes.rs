@@ -856,6 +856,8 @@ fn divergence_row(
                     *o += v;
                 }
             }
+            // The top face is 0; adding it still turns a −0 difference into +0, as the
+            // reference's sum with a 0 face does, so the bits match the reference's.
             None => o.iter_mut().for_each(|o| *o += 0.0),
         }
         for (o, &v) in o.iter_mut().zip(&below[span.clone()]) {
@@ -990,16 +992,13 @@ mod tests {
     #[test]
     fn stencil_flags_are_their_definitions_on_random_layers() {
         let (w, h) = (17, 13);
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rng: rand::rngs::Xoshiro256PlusPlus = rand::SeedableRng::seed_from_u64(5);
         for _ in 0..50 {
             let layer: Vec<u8> = (0..w * h)
-                .map(|_| {
-                    seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-                    match seed >> 61 {
-                        0 => NO_LAYER,
-                        1 | 2 => 1 + (seed >> 40) as u8 % 4,
-                        _ => 0,
-                    }
+                .map(|_| match rand::RngExt::random_range(&mut rng, 0..8) {
+                    0 => NO_LAYER,
+                    1 | 2 => rand::RngExt::random_range(&mut rng, 1..5),
+                    _ => 0,
                 })
                 .collect();
             let mut flags = Vec::new();

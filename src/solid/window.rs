@@ -849,7 +849,7 @@ impl WindowedBody {
         forced: &mut crate::simulation::Runs,
     ) -> Result<()> {
         self.window_force(domain, (driving, Some(rho), time), team, None)?;
-        self.scatter(domain, f, forced, None);
+        self.scatter(domain, f, forced);
         Ok(())
     }
 
@@ -1008,37 +1008,45 @@ impl WindowedBody {
     /// The runs of grid nodes [`WindowedBody::scatter`] writes, appended to `forced` in
     /// its order, without writing them (a [`RowSink`] did); each row checked against
     /// `allowed` as there.
-    ///
-    /// # Panics
-    /// As [`WindowedBody::scatter`].
     pub fn forced_nodes(
         &self,
         domain: &Domain,
         forced: &mut crate::simulation::Runs,
         allowed: &[bool],
-    ) {
-        self.for_each_run(domain, Some(allowed), |_, g, len| forced.push((g, len)));
+    ) -> Result<()> {
+        self.check_rows(allowed)?;
+        self.for_each_run(domain, |_, g, len| forced.push((g, len)));
+        Ok(())
+    }
+
+    /// Refuses a plan that writes a grid row not `allowed`: an overlapped step updated
+    /// such a row with the force of before, so the body moved further in one step than
+    /// [`WindowedBody::grid_rows`] allows for.
+    fn check_rows(&self, allowed: &[bool]) -> Result<()> {
+        let mut rows = self.work.scatter.rows.iter().flatten();
+        match rows.find(|row| row.spanned && !allowed[row.grid_row]) {
+            None => Ok(()),
+            Some(row) => Err(solid_error(
+                self.index,
+                format!(
+                    "its force reaches grid row {}, beyond the rows it could reach at the \
+                     start of the step (those within {} rows of its blur zone): it moved \
+                     more than a node in one step; lower the flow's or the body's speed \
+                     (a lattice speed above 1 is not a flow the lattice Boltzmann step \
+                     represents)",
+                    row.grid_row,
+                    1 + MOTION_ROWS
+                ),
+            )),
+        }
     }
 
     /// `f(window node, grid node, length)` for each run of the plan, in row order.
-    fn for_each_run(
-        &self,
-        domain: &Domain,
-        allowed: Option<&[bool]>,
-        mut f: impl FnMut(usize, usize, usize),
-    ) {
+    fn for_each_run(&self, domain: &Domain, mut f: impl FnMut(usize, usize, usize)) {
         let w = self.size[0];
         let plan = &self.work.scatter;
         for (b, row) in plan.rows.iter().enumerate() {
             let Some(row) = row else { continue };
-            if let Some(allowed) = allowed {
-                assert!(
-                    !row.spanned || allowed[row.grid_row],
-                    "body {} forces grid row {}, outside its window before the step",
-                    self.index,
-                    row.grid_row
-                );
-            }
             for &(a, gi, len) in &plan.runs[row.runs.clone()] {
                 f(
                     b * w + a,
@@ -1050,24 +1058,17 @@ impl WindowedBody {
     }
 
     /// Adds the force of [`WindowedBody::window_force`] to the grid's `f` at the nodes
-    /// of the window's row spans, appending their runs to `forced`; each lies in a row
-    /// that [`WindowedBody::grid_rows`] gave before the step began, which is checked
-    /// against `allowed` (per grid row) if given.
-    ///
-    /// # Panics
-    /// If a row to be written is not `allowed`: an overlapped step would have updated
-    /// it with the wrong force.
+    /// of the window's row spans, appending their runs to `forced`.
     pub fn scatter(
         &mut self,
         domain: &Domain,
         f: [&mut [f64]; 2],
         forced: &mut crate::simulation::Runs,
-        allowed: Option<&[bool]>,
     ) {
         let [fx, fy] = f;
         timed(Phase::Scatter, || {
             let force = &self.work.force;
-            self.for_each_run(domain, allowed, |k, g, len| {
+            self.for_each_run(domain, |k, g, len| {
                 for (f, add) in [&mut *fx, &mut *fy].into_iter().zip(force) {
                     for (f, &v) in f[g..g + len].iter_mut().zip(&add[k..k + len]) {
                         *f += v;
@@ -1382,5 +1383,46 @@ impl WindowedBody {
             cy += hk * x[1];
         }
         (area, [cx / area, cy / area])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A body whose force reaches a grid row the overlapped step did not reserve for it
+    /// (it moved further than a node in one step) is an error of that body.
+    #[test]
+    fn a_force_beyond_the_reserved_rows_is_the_bodys_error() {
+        let shape = Shape::new(48, 48);
+        let domain = Domain {
+            shape,
+            boundaries: Boundaries::periodic(),
+        };
+        let mut body = Body::whole_domain(1e-3, 0.0);
+        body.shape = BodyShape::Disc {
+            center: [24.0, 24.0],
+            radius: 6.0,
+        };
+        let u = vec![0.0; shape.len()];
+        let mut window = WindowedBody::new(3, &body, &domain, [&u, &u]).unwrap();
+        window
+            .window_force(&domain, ([0.0, 0.0], None, 0.0), &Team::new(1), None)
+            .unwrap();
+        let mut reserved = vec![false; 48];
+        window.grid_rows(&domain, &mut reserved);
+        let mut runs = Vec::new();
+        window.forced_nodes(&domain, &mut runs, &reserved).unwrap();
+        assert!(!runs.is_empty());
+        // The disc's rows reserved but one it forces.
+        let first = reserved.iter().position(|&r| r).unwrap();
+        reserved[first + 3] = false;
+        runs.clear();
+        match window.forced_nodes(&domain, &mut runs, &reserved) {
+            Err(Error::Solid { body: 3, what }) => {
+                assert!(what.contains(&format!("grid row {}", first + 3)), "{what}")
+            }
+            other => panic!("expected the body's error, got {other:?}"),
+        }
     }
 }

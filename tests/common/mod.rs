@@ -3,22 +3,17 @@
 
 use lbrmt::Simulation;
 
-/// splitmix64: a few lines of deterministic pseudo-randomness, so tests need no `rand`.
-pub struct Rng(u64);
+/// Seeded pseudo-randomness for test inputs: the same values on every run.
+pub struct Rng(rand::rngs::Xoshiro256PlusPlus);
 
 impl Rng {
     pub fn new(seed: u64) -> Self {
-        Rng(seed)
+        Rng(rand::SeedableRng::seed_from_u64(seed))
     }
 
     /// Uniform in [−1, 1).
     pub fn signed(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        rand::RngExt::random_range(&mut self.0, -1.0..1.0)
     }
 
     pub fn field(&mut self, n: usize, amplitude: f64) -> Vec<f64> {
