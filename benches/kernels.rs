@@ -7,8 +7,10 @@
 //! Throughput is reported in node updates per second (elements/s = LUPS).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use lbrmt::bench::bench_config;
-use lbrmt::lattice::Shape;
+#[path = "../src/bin/lbrmt/bench_cases.rs"]
+mod bench_cases;
+
+use bench_cases::{FsiCase, bench_config};
 use lbrmt::{Boundaries, Simulation, Specialisation, Variant};
 use lbrmt_kernels::d2q9::{CX, CY, Q, W};
 use lbrmt_kernels::fused::{Row, fused_row, store_fence};
@@ -16,6 +18,38 @@ use lbrmt_kernels::reference::{Force, Relaxation};
 use std::time::Duration;
 
 const SIZES: [(usize, usize); 3] = [(300, 100), (1024, 1024), (4096, 4096)];
+
+/// Rows of `nx` nodes with a halo of 2 on every side, the stride padded to a multiple
+/// of 8 doubles: the lattice's layout (its alignment of each array aside).
+#[derive(Clone, Copy)]
+struct Shape {
+    nx: usize,
+    ny: usize,
+    stride: usize,
+}
+
+impl Shape {
+    const HALO: usize = 2;
+
+    fn new(nx: usize, ny: usize) -> Self {
+        let stride = (nx + 2 * Self::HALO).next_multiple_of(8);
+        Shape { nx, ny, stride }
+    }
+
+    fn len(&self) -> usize {
+        (self.ny + 2 * Self::HALO) * self.stride
+    }
+
+    fn idx(&self, i: isize, j: isize) -> usize {
+        let h = Self::HALO as isize;
+        ((j + h) * self.stride as isize + i + h) as usize
+    }
+
+    fn row(&self, j: isize) -> std::ops::Range<usize> {
+        let start = self.idx(0, j);
+        start..start + self.nx
+    }
+}
 
 /// Two population buffers and the per-node arrays of an `nx × ny` grid, laid out as the
 /// lattice lays them out (same shape and stride; separate allocations suffice here).
@@ -144,7 +178,6 @@ fn full_step(c: &mut Criterion) {
 
 /// The full coupled step of the `lbrmt bench --fsi` cases: `cargo bench -- fsi`.
 fn coupled_step(c: &mut Criterion) {
-    use lbrmt::bench::FsiCase;
     let mut group = c.benchmark_group("fsi");
     group
         .sample_size(20)

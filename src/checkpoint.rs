@@ -8,6 +8,7 @@
 //! truncated, flipped or foreign file is refused with an error, never a panic.
 
 use crate::error::{Error, Result};
+use crate::simulation::Simulation;
 use std::path::Path;
 
 /// The file's first eight bytes.
@@ -17,7 +18,7 @@ pub const VERSION: u32 = 1;
 const HEADER_LEN: usize = 8 + 4 + 8 * 5;
 
 /// FNV-1a, 64 bits: enough to catch a flipped or truncated byte.
-pub fn checksum(bytes: &[u8]) -> u64 {
+pub(crate) fn checksum(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     })
@@ -25,7 +26,7 @@ pub fn checksum(bytes: &[u8]) -> u64 {
 
 /// Appends values to a payload.
 #[derive(Default)]
-pub struct Encoder {
+pub(crate) struct Encoder {
     bytes: Vec<u8>,
 }
 
@@ -82,7 +83,7 @@ impl Encoder {
 }
 
 /// Reads values back from a payload, refusing anything that runs past its end.
-pub struct Decoder<'a> {
+pub(crate) struct Decoder<'a> {
     bytes: &'a [u8],
     at: usize,
 }
@@ -184,6 +185,11 @@ impl<'a> Decoder<'a> {
         String::from_utf8(self.bytes(what, None)?)
             .map_err(|_| corrupt(format!("{what} is not UTF-8")))
     }
+    /// The bytes not read yet.
+    pub fn rest(&self) -> &'a [u8] {
+        &self.bytes[self.at..]
+    }
+
     /// Refuses bytes left over.
     pub fn finish(&self) -> Result<()> {
         if self.at == self.bytes.len() {
@@ -197,8 +203,88 @@ impl<'a> Decoder<'a> {
     }
 }
 
+/// What a run's checkpoint records besides the simulation's state: enough to rebuild
+/// the simulation and go on with the same outputs.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RunInfo {
+    /// The case, as TOML.
+    pub case: String,
+    /// The kernel's name ([`crate::Variant::name`]).
+    pub kernel: String,
+    /// Steps between outputs.
+    pub every: u64,
+    /// Steps between checkpoints.
+    pub checkpoint_every: u64,
+}
+
+/// A run's checkpoint file: `info` and `sim`'s state behind the versioned, checksummed
+/// header.
+pub fn run_checkpoint(sim: &Simulation, info: &RunInfo) -> Vec<u8> {
+    let mut e = Encoder::default();
+    e.str(&info.case);
+    e.str(&info.kernel);
+    e.u64(info.every);
+    e.u64(info.checkpoint_every);
+    sim.save_state(&mut e);
+    encode([sim.nx(), sim.ny()], sim.steps(), &e.into_bytes())
+}
+
+/// A run's checkpoint, read and verified: its header, its [`RunInfo`] and the state.
+pub struct RunCheckpoint {
+    /// Interior nodes along x and y.
+    pub grid: [usize; 2],
+    /// The step the state is at.
+    pub step: u64,
+    /// What the run recorded besides the state.
+    pub info: RunInfo,
+    state: Vec<u8>,
+}
+
+impl RunCheckpoint {
+    /// Parses a file's bytes, refusing a damaged, truncated or foreign file.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        let c = decode(bytes)?;
+        let mut d = Decoder::new(&c.payload);
+        let info = RunInfo {
+            case: d.str("the case")?,
+            kernel: d.str("the kernel")?,
+            every: d.u64("the output cadence")?,
+            checkpoint_every: d.u64("the checkpoint cadence")?,
+        };
+        let state = d.rest().to_vec();
+        Ok(RunCheckpoint {
+            grid: c.grid,
+            step: c.step,
+            info,
+            state,
+        })
+    }
+
+    /// Puts the saved state into `sim`, built from the checkpoint's case and kernel;
+    /// refuses a state that does not fit it or stands at another step than the header.
+    pub fn restore(&self, sim: &mut Simulation) -> Result<()> {
+        if [sim.nx(), sim.ny()] != self.grid {
+            return Err(corrupt(format!(
+                "its header's grid {:?} is not the simulation's {} × {}",
+                self.grid,
+                sim.nx(),
+                sim.ny()
+            )));
+        }
+        sim.restore_state(&self.state)?;
+        if sim.steps() != self.step {
+            return Err(corrupt(format!(
+                "its header says step {} and its state step {}",
+                self.step,
+                sim.steps()
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// A checkpoint read from a file: its header's grid and step, and its payload.
-pub struct Checkpoint {
+pub(crate) struct Checkpoint {
     /// Interior nodes along x and y.
     pub grid: [usize; 2],
     /// The step the state is at.
@@ -208,7 +294,7 @@ pub struct Checkpoint {
 }
 
 /// The whole file: header and payload.
-pub fn encode(grid: [usize; 2], step: u64, payload: &[u8]) -> Vec<u8> {
+pub(crate) fn encode(grid: [usize; 2], step: u64, payload: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&VERSION.to_le_bytes());
@@ -226,7 +312,7 @@ pub fn encode(grid: [usize; 2], step: u64, payload: &[u8]) -> Vec<u8> {
 }
 
 /// Parses and verifies a whole file.
-pub fn decode(bytes: &[u8]) -> Result<Checkpoint> {
+pub(crate) fn decode(bytes: &[u8]) -> Result<Checkpoint> {
     if bytes.len() < HEADER_LEN {
         return Err(corrupt(format!(
             "{} bytes, shorter than the {HEADER_LEN}-byte header: not a checkpoint, or truncated",

@@ -72,12 +72,12 @@ pub struct Config {
     /// this configuration (see [`crate::Simulation::kernel`]).
     pub kernel: Option<Variant>,
     /// Worker threads; `None` uses every core, but no more than the grid keeps busy
-    /// ([`crate::simulation::default_threads`]).
+    /// (one thread per 4 096 nodes at least).
     pub threads: Option<usize>,
     /// Pin each worker thread to its own core.
     pub pin_threads: bool,
-    /// Rows per tile; `None` sizes tiles for L2 from the row length
-    /// ([`crate::tiles::default_tile_height`]).
+    /// Rows per tile; `None` sizes tiles for L2 from the row length (about 512 KiB of
+    /// a step's traffic per tile, at least one row).
     pub tile_height: Option<usize>,
 }
 

@@ -30,23 +30,23 @@
 
 #![deny(missing_docs)]
 
-pub mod bench;
-pub mod boundary;
 pub mod checkpoint;
-pub mod config;
-pub mod convergence;
-pub mod error;
 pub mod ffi;
-pub mod info;
-pub mod lattice;
 pub mod output;
 pub mod scenario;
-pub mod simulation;
-pub mod solid;
-mod step;
-pub mod team;
-pub mod tiles;
+pub mod shear_wave;
+pub mod stability;
 pub mod units;
+
+pub(crate) mod boundary;
+pub(crate) mod config;
+pub(crate) mod error;
+pub(crate) mod lattice;
+pub(crate) mod simulation;
+pub(crate) mod solid;
+mod step;
+pub(crate) mod team;
+pub(crate) mod tiles;
 
 /// The README's examples are compiled and run as doctests.
 #[cfg(doctest)]
@@ -54,8 +54,9 @@ pub mod units;
 mod readme {}
 
 pub use boundary::{Boundaries, Side};
-pub use config::{Config, Forcing, Initial};
+pub use config::{Config, Forcing, Initial, MAX_THREADS};
 pub use error::{Error, Result};
 pub use lbrmt_kernels::{Specialisation, Variant};
+pub use simulation::phases::{PhaseTime, phase_times};
 pub use simulation::{BodyFields, Grid, Simulation};
-pub use solid::{Anchor, Body, BodyShape};
+pub use solid::{ANCHOR_STIFFNESS, Anchor, Body, BodyShape, STAR_POINTS};

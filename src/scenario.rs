@@ -9,8 +9,8 @@ use crate::boundary::{Boundaries, Side};
 use crate::config::{Config, Forcing, Initial};
 use crate::error::positive;
 use crate::error::{Error, Result};
-use crate::solid::stability::largest_accepted_shear_modulus;
 use crate::solid::{Anchor, Body, BodyShape};
+use crate::stability::largest_accepted_shear_modulus;
 use crate::units::{LatticeValues, Units};
 use lbrmt_kernels::d2q9::CS2;
 use serde::{Deserialize, Serialize};
@@ -810,7 +810,7 @@ impl Case {
                         why: "the shear wave lives in a body that fills the domain".into(),
                     });
                 }
-                let wave = crate::convergence::ShearWave {
+                let wave = crate::shear_wave::ShearWave {
                     n: nx,
                     ny,
                     tau: self.fluid.tau,

@@ -14,6 +14,7 @@ use lbrmt_kernels::fused::{Stores, Width};
 use lbrmt_kernels::{Specialisation, Variant};
 
 mod overlap;
+pub(crate) mod phases;
 
 /// A body's displacement and level set on the grid, row-major (`j * nx + i`), NaN where
 /// the body has no d (beyond its band).
@@ -89,7 +90,8 @@ pub const MIN_NODES_PER_THREAD: usize = 4096;
 
 /// The default worker count: every core, but no more than the grid keeps busy.
 pub fn default_threads(nodes: usize) -> usize {
-    crate::info::cores()
+    std::thread::available_parallelism()
+        .map_or(1, usize::from)
         .min(nodes / MIN_NODES_PER_THREAD)
         .max(1)
 }
@@ -504,9 +506,25 @@ impl Simulation {
         }
     }
 
-    /// Writes the state a checkpoint needs to continue this run bit for bit: the
-    /// lattice (both buffers), the step, the forcing, the bodies.
-    pub fn save_state(&self, e: &mut crate::checkpoint::Encoder) {
+    /// The state a checkpoint needs to continue this run bit for bit (the lattice with
+    /// both buffers, the step, the forcing, the bodies), as bytes for
+    /// [`Simulation::restore_state`].
+    pub fn state(&self) -> Vec<u8> {
+        let mut e = crate::checkpoint::Encoder::default();
+        self.save_state(&mut e);
+        e.into_bytes()
+    }
+
+    /// Continues from what [`Simulation::state`] gave, in a simulation built from the
+    /// same configuration; bytes of another configuration, damaged or left over are
+    /// refused with [`Error::Checkpoint`].
+    pub fn restore_state(&mut self, bytes: &[u8]) -> Result<()> {
+        let mut d = crate::checkpoint::Decoder::new(bytes);
+        self.load_state(&mut d)?;
+        d.finish()
+    }
+
+    pub(crate) fn save_state(&self, e: &mut crate::checkpoint::Encoder) {
         e.u64(self.steps);
         e.f64(self.driving[0]);
         e.f64(self.driving[1]);
@@ -534,9 +552,7 @@ impl Simulation {
         }
     }
 
-    /// Reads what [`Simulation::save_state`] wrote into a simulation built from the same
-    /// configuration.
-    pub fn load_state(&mut self, d: &mut crate::checkpoint::Decoder) -> Result<()> {
+    pub(crate) fn load_state(&mut self, d: &mut crate::checkpoint::Decoder) -> Result<()> {
         let steps = d.u64("the step")?;
         let driving = [d.f64("the driving force")?, d.f64("the driving force")?];
         let has_force = d.bool("the force flag")?;

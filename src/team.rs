@@ -129,7 +129,7 @@ impl Team {
         impl Drop for Finish<'_> {
             fn drop(&mut self) {
                 let team = self.0;
-                crate::solid::phases::timed(crate::solid::phases::Phase::LeaderWaits, || {
+                wait_clock::timed(wait_clock::Role::Leader, || {
                     wait_until(|| team.done.load(Ordering::Acquire) == team.members - 1)
                 });
                 // A poisoned lock still guards the slot: its data is whole.
@@ -154,7 +154,7 @@ impl Team {
     pub(crate) fn serve(&self, k: usize) {
         let mut seen = 0;
         loop {
-            crate::solid::phases::timed(crate::solid::phases::Phase::HelperWaits, || {
+            wait_clock::timed(wait_clock::Role::Helper, || {
                 // A job that yields to the background is joined only once the
                 // background work is done: until then the leader does it alone.
                 self.wait_doing_background(|exhausted| {
@@ -243,7 +243,7 @@ impl Team {
                     open.job = None;
                     open.joined
                 };
-                crate::solid::phases::timed(crate::solid::phases::Phase::LeaderWaits, || {
+                wait_clock::timed(wait_clock::Role::Leader, || {
                     wait_until(|| team.left_open.load(Ordering::Acquire) == joined)
                 });
             }
@@ -287,7 +287,7 @@ impl Team {
         while !ready(exhausted == Some(self.background_generation.load(Ordering::Acquire))) {
             let generation = self.background_generation.load(Ordering::Acquire);
             if exhausted != Some(generation) {
-                if crate::solid::phases::untimed(|| self.background_unit()) {
+                if wait_clock::untimed(|| self.background_unit()) {
                     spins = 0;
                     continue;
                 }
@@ -593,6 +593,74 @@ mod tests {
                 "the leader unwound while the helper was in the job (open: {open})"
             );
             team.quit.store(false, Ordering::Release);
+        }
+    }
+}
+
+/// The time members spend waiting, per role, summed over every team of the process:
+/// kept only with the `phase-timers` feature (a profiling aid), a call that costs
+/// nothing otherwise.
+pub(crate) mod wait_clock {
+    /// Who waits.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub(crate) enum Role {
+        /// The leader, for the helpers at the end of its jobs.
+        Leader,
+        /// The helpers, for the leader's next job (less the background work they take).
+        Helper,
+    }
+
+    #[cfg(feature = "phase-timers")]
+    static NANOS: [std::sync::atomic::AtomicU64; 2] =
+        [const { std::sync::atomic::AtomicU64::new(0) }; 2];
+
+    /// Runs `f`, adding its wall time to `role`'s waits when the clock is built.
+    #[inline(always)]
+    pub(crate) fn timed<T>(role: Role, f: impl FnOnce() -> T) -> T {
+        #[cfg(feature = "phase-timers")]
+        {
+            let start = std::time::Instant::now();
+            let out = f();
+            let nanos = start.elapsed().as_nanos() as u64;
+            NANOS[role as usize].fetch_add(nanos, std::sync::atomic::Ordering::Relaxed);
+            out
+        }
+        #[cfg(not(feature = "phase-timers"))]
+        {
+            let _ = role;
+            f()
+        }
+    }
+
+    /// Runs `f` (work a helper takes while waiting), leaving its time out of the
+    /// helpers' waits.
+    #[inline(always)]
+    pub(crate) fn untimed<T>(f: impl FnOnce() -> T) -> T {
+        #[cfg(feature = "phase-timers")]
+        {
+            let start = std::time::Instant::now();
+            let out = f();
+            let nanos = start.elapsed().as_nanos() as u64;
+            NANOS[Role::Helper as usize].fetch_sub(nanos, std::sync::atomic::Ordering::Relaxed);
+            out
+        }
+        #[cfg(not(feature = "phase-timers"))]
+        {
+            f()
+        }
+    }
+
+    /// The waits of `role` so far, or `None` when the clock is not built.
+    pub(crate) fn total(role: Role) -> Option<std::time::Duration> {
+        #[cfg(feature = "phase-timers")]
+        {
+            let nanos = NANOS[role as usize].load(std::sync::atomic::Ordering::Relaxed);
+            Some(std::time::Duration::from_nanos(nanos))
+        }
+        #[cfg(not(feature = "phase-timers"))]
+        {
+            let _ = role;
+            None
         }
     }
 }

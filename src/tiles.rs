@@ -64,7 +64,6 @@ impl Tiling {
 pub struct Workers {
     pool: rayon::ThreadPool,
     threads: usize,
-    pinned: bool,
 }
 
 impl Workers {
@@ -79,7 +78,6 @@ impl Workers {
         } else {
             Vec::new()
         };
-        let pinned = !cores.is_empty();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .thread_name(|i| format!("lbrmt-worker-{i}"))
@@ -90,40 +88,12 @@ impl Workers {
             })
             .build()
             .map_err(|e| Error::Threads(format!("cannot start {threads} worker threads: {e}")))?;
-        Ok(Workers {
-            pool,
-            threads,
-            pinned,
-        })
+        Ok(Workers { pool, threads })
     }
 
     /// Number of worker threads.
     pub fn threads(&self) -> usize {
         self.threads
-    }
-
-    /// Whether the workers are pinned to cores.
-    pub fn pinned(&self) -> bool {
-        self.pinned
-    }
-
-    /// Copies `src` into `dst` with streaming stores, each worker taking one contiguous
-    /// part (the roofline of `lbrmt bench`). `dst` must be 64-byte aligned.
-    pub fn copy_streaming(&self, src: &[f64], dst: &mut [f64]) {
-        let part = dst.len().div_ceil(self.threads).next_multiple_of(8).max(8);
-        let parts: Vec<Mutex<(&[f64], &mut [f64])>> = src
-            .chunks(part)
-            .zip(dst.chunks_mut(part))
-            .map(Mutex::new)
-            .collect();
-        self.with_team(|team| {
-            team.run(&|k| {
-                if let Some(p) = parts.get(k) {
-                    let (s, d) = &mut *p.lock().expect("a worker panicked");
-                    lbrmt_kernels::fused::stream_copy(s, d);
-                }
-            })
-        });
     }
 
     /// Runs `f` with a team of all the workers spinning for it (see [`Team`]); `f` runs

@@ -123,21 +123,6 @@ fn thread_counts_and_tile_heights_out_of_range_are_refused() {
 }
 
 #[test]
-fn bench_sizes_are_parsed_or_refused_by_name() {
-    assert_eq!(
-        lbrmt::bench::parse_sizes("300x100,4X2").unwrap(),
-        vec![(300, 100), (4, 2)]
-    );
-    for bad in ["300", "0x5", "ax3", "3x", ""] {
-        let msg = lbrmt::bench::parse_sizes(bad).unwrap_err().to_string();
-        assert!(
-            msg.contains("--sizes") && msg.contains("NXxNY"),
-            "{bad:?}: {msg}"
-        );
-    }
-}
-
-#[test]
 fn bodies_with_bad_materials_or_domains_are_refused() {
     use lbrmt::Body;
     let mut config = Config::new(8, 8, 0.8);
@@ -170,18 +155,6 @@ fn bodies_with_bad_materials_or_domains_are_refused() {
     body.tau = Some(0.5);
     config.bodies = vec![body];
     refused(config, &["bodies[0].tau = 0.5", "> 0.5"]);
-}
-
-#[test]
-fn convergence_studies_refuse_bad_grids_and_drifts() {
-    let msg = lbrmt::convergence::shear_wave_study(&[4], 0.0)
-        .unwrap_err()
-        .to_string();
-    assert!(msg.contains("--grids = 4"), "{msg}");
-    let msg = lbrmt::convergence::shear_wave_study(&[64], 0.5)
-        .unwrap_err()
-        .to_string();
-    assert!(msg.contains("--drift = 0.5"), "{msg}");
 }
 
 #[test]

@@ -407,7 +407,7 @@ fn an_anchor_pulls_band_nodes_beyond_the_blur() {
             anchor.center[0] + c * rel[0] - s * rel[1],
             anchor.center[1] + s * rel[0] + c * rel[1],
         ];
-        let k = lbrmt::solid::ANCHOR_STIFFNESS * h;
+        let k = lbrmt::ANCHOR_STIFFNESS * h;
         let expected = [k * (target[0] - x[0]), k * (target[1] - x[1])];
         let got = [fx.at(i, j), fy.at(i, j)];
         for a in 0..2 {

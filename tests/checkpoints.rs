@@ -44,7 +44,7 @@ fn restart_is_exact(case: &str) {
     let read = |d: &Path, f: &str| std::fs::read(d.join(f)).unwrap();
     let (ca, cb) = (read(&a, "checkpoint.bin"), read(&b, "checkpoint.bin"));
     assert!(ca == cb, "{case}: the checkpoints differ");
-    let checkpoint = lbrmt::checkpoint::decode(&ca).unwrap();
+    let checkpoint = lbrmt::checkpoint::RunCheckpoint::from_bytes(&ca).unwrap();
     assert_eq!(checkpoint.step, 2000);
     assert_eq!(read(&a, "diagnostics.csv"), read(&b, "diagnostics.csv"));
     assert_eq!(read(&a, "frames.pvd"), read(&b, "frames.pvd"));
@@ -73,9 +73,7 @@ fn one_thread_and_two_and_two_tile_heights_give_the_same_sheet() {
         config.tile_height = tile;
         let mut sim = Simulation::new(config).unwrap();
         sim.run(500);
-        let mut e = lbrmt::checkpoint::Encoder::default();
-        sim.save_state(&mut e);
-        e.into_bytes()
+        sim.state()
     };
     let reference = run(1, None);
     assert!(run(2, None) == reference, "1 vs 2 threads differ");
@@ -162,8 +160,8 @@ fn an_unstable_run_stops_with_the_node_and_keeps_its_last_good_checkpoint() {
         .and_then(|s| s.split(':').next())
         .and_then(|s| s.trim().parse().ok())
         .unwrap_or_else(|| panic!("no step in {err}"));
-    let checkpoint =
-        lbrmt::checkpoint::decode(&std::fs::read(dir.join("checkpoint.bin")).unwrap()).unwrap();
+    let bytes = std::fs::read(dir.join("checkpoint.bin")).unwrap();
+    let checkpoint = lbrmt::checkpoint::RunCheckpoint::from_bytes(&bytes).unwrap();
     assert!(
         checkpoint.step < step && step - checkpoint.step <= 100,
         "{} vs {step}",
@@ -194,20 +192,14 @@ fn a_run_that_cannot_write_its_outputs_fails_before_computing() {
 fn every_preset_continues_bit_for_bit_from_its_saved_state() {
     for name in lbrmt::scenario::PRESETS {
         let config = preset(name).unwrap().resolve().unwrap().config;
-        let state = |sim: &Simulation| {
-            let mut e = lbrmt::checkpoint::Encoder::default();
-            sim.save_state(&mut e);
-            e.into_bytes()
-        };
+        let state = |sim: &Simulation| sim.state();
         let mut straight = Simulation::new(config.clone()).unwrap();
         straight.run(61);
         let mut first = Simulation::new(config.clone()).unwrap();
         first.run(30);
         let saved = state(&first);
         let mut resumed = Simulation::new(config).unwrap();
-        let mut d = lbrmt::checkpoint::Decoder::new(&saved);
-        resumed.load_state(&mut d).unwrap();
-        d.finish().unwrap();
+        resumed.restore_state(&saved).unwrap();
         resumed.run(31);
         assert!(
             state(&resumed) == state(&straight),

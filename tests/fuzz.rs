@@ -1,7 +1,7 @@
 //! Property tests (issue 6): the case parser and the checkpoint reader never panic on
 //! random or mutated input. Bounded to a few seconds (`PROPTEST_CASES` raises it).
 
-use lbrmt::checkpoint::{Decoder, decode, encode};
+use lbrmt::checkpoint::{RunCheckpoint, RunInfo, run_checkpoint};
 use lbrmt::scenario::{Case, preset};
 use proptest::prelude::*;
 
@@ -24,9 +24,19 @@ fn small() -> (lbrmt::Simulation, Vec<u8>) {
     };
     let mut sim = lbrmt::Simulation::new(config()).unwrap();
     sim.run(3);
-    let mut e = lbrmt::checkpoint::Encoder::default();
-    sim.save_state(&mut e);
-    (lbrmt::Simulation::new(config()).unwrap(), e.into_bytes())
+    (lbrmt::Simulation::new(config()).unwrap(), sim.state())
+}
+
+/// A whole run checkpoint of a small simulation.
+fn valid_checkpoint() -> Vec<u8> {
+    let (sim, _) = small();
+    let info = RunInfo {
+        case: String::new(),
+        kernel: sim.kernel().name(),
+        every: 1,
+        checkpoint_every: 1,
+    };
+    run_checkpoint(&sim, &info)
 }
 
 fn try_case(bytes: &[u8]) {
@@ -57,11 +67,12 @@ proptest! {
     }
 
     #[test]
-    fn random_bytes_never_panic_the_checkpoint_reader(bytes in proptest::collection::vec(any::<u8>(), 0..200)) {
-        let _ = decode(&bytes);
-        let mut with_header = encode([3, 3], 1, &bytes);
-        with_header.truncate(with_header.len() - bytes.len() / 2);
-        let _ = decode(&with_header);
+    fn random_bytes_never_panic_the_checkpoint_reader(bytes in proptest::collection::vec(any::<u8>(), 0..200), cut in any::<usize>()) {
+        let _ = RunCheckpoint::from_bytes(&bytes);
+        // A valid header over a truncated payload.
+        let mut file = valid_checkpoint();
+        file.truncate(file.len() - cut % (file.len() / 2));
+        let _ = RunCheckpoint::from_bytes(&file);
     }
 }
 
@@ -78,8 +89,7 @@ proptest! {
             state[k] = b;
         }
         state.truncate(cut % (state.len() + 1));
-        let mut d = Decoder::new(&state);
-        if sim.load_state(&mut d).is_ok() && d.finish().is_ok() {
+        if sim.restore_state(&state).is_ok() {
             // What loaded must run or fail with an error.
             let _ = sim.try_run(2);
         }

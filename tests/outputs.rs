@@ -2,7 +2,6 @@
 //! the simulation's fields, the `.pvd` lists every frame, the PNGs decode to their size;
 //! and every preset builds and runs.
 
-use lbrmt::output::image::{default_scale, image_size};
 use lbrmt::scenario::{PRESETS, preset};
 use lbrmt::{Simulation, output::Fields};
 use std::path::Path;
@@ -138,11 +137,15 @@ fn a_run_writes_frames_its_series_images_and_diagnostics() {
         std::fs::File::open(dir.join("vorticity_0000020.png")).unwrap(),
     ));
     let reader = decoder.read_info().unwrap();
-    let size = image_size([200, 200], default_scale([200, 200]));
-    assert_eq!(
-        (reader.info().width as usize, reader.info().height as usize),
-        (size[0], size[1])
+    // The 200 × 200 nodes at a whole number of pixels each, with an 8-pixel margin
+    // above and below, and the colour bar and its labels beside them.
+    let (width, height) = (reader.info().width as usize, reader.info().height as usize);
+    let scale = (height - 16) / 200;
+    assert!(
+        scale >= 1 && height == 200 * scale + 16,
+        "{width} × {height}"
     );
+    assert!(width > 200 * scale + 16, "{width} × {height}");
     let csv = std::fs::read_to_string(dir.join("diagnostics.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 4, "{csv}");

@@ -2,9 +2,9 @@
 //! `diagnostics.csv`, `case.toml` and `summary.json`, in a run directory that is never
 //! overwritten without `force`.
 
-pub mod image;
+pub(crate) mod image;
 pub mod plot;
-pub mod vtk;
+pub(crate) mod vtk;
 
 use crate::error::{Error, Result};
 use crate::simulation::Simulation;

@@ -22,12 +22,12 @@
 //! 35.4 and the leader's solid step longer by as much while the helper updates rows
 //! beside it).
 
+use super::phases::{Phase, timed};
 use super::{Runs, Simulation, relabel, reset_force};
 use crate::boundary::{fill_ghosts_but_periodic_x, fold_after_stream};
 use crate::error::Result;
 use crate::lattice::HALO;
 use crate::solid::Solid;
-use crate::solid::phases::{Phase, timed};
 use crate::step::{InPlacePlan, InPlaceStep, RowForce};
 use crate::team::{Join, Team};
 use crate::tiles::{TileRows, Tiling, field_rows};

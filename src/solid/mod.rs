@@ -5,14 +5,12 @@
 //! (the shear wave of SPEC §6) needs no level set, band or window; a body with a shape
 //! lives in a window that follows it (`window.rs`), with its level set and band.
 
-pub mod band;
+pub(crate) mod band;
 mod coupling;
 mod passes;
-pub mod phases;
 mod reinit;
 mod rows;
 mod shape;
-pub mod stability;
 mod window;
 
 pub(crate) use coupling::SolidState;

@@ -15,13 +15,13 @@ use super::passes::{
     FaceInputs, LAST_ADVECTED_LAYER, LAST_PREDICTED_LAYER, View, face_force, face_stress,
     first_stage, row_spans, second_stage, stencil_flags,
 };
-use super::phases::{Phase, timed};
 use super::rows::{for_rows, with_scratch};
 use super::shape::PreparedShape;
 use super::{Body, BodyShape};
 use crate::boundary::{Boundaries, Side};
 use crate::error::{Error, Result};
 use crate::lattice::Shape;
+use crate::simulation::phases::{Phase, timed};
 use crate::team::Team;
 use lbrmt_kernels::stress::{BLUR_HALF_WIDTH, Material, smoothed_heaviside};
 

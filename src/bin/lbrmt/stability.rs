@@ -1,11 +1,11 @@
 //! The stability test of SPEC §7: an all-solid periodic 32² box seeded with 1e-6 random
 //! velocity noise must calm down; swept over the material, it measures the envelope of
-//! stable (τ, G, κ) that the units checks refuse to leave.
+//! stable (τ, G, κ) recorded in [`lbrmt::stability::ENVELOPE`].
 
-use crate::config::{Config, Initial};
-use crate::error::Result;
-use crate::simulation::Simulation;
-use crate::solid::Body;
+use lbrmt::stability::{EnvelopeRow, sweep_moduli};
+use lbrmt::{Body, Config, Error, Initial, Simulation};
+
+type Result<T> = std::result::Result<T, Error>;
 
 /// Side of the noise box.
 pub const BOX: usize = 32;
@@ -101,29 +101,6 @@ pub fn run_noise_box(tau: f64, g: f64, kappa: f64, filter: bool) -> Result<Outco
     })
 }
 
-/// The shear moduli of the sweep: 1e-4 doubling up to 0.3.
-pub fn sweep_moduli() -> Vec<f64> {
-    std::iter::successors(Some(1e-4), |g| Some(g * 2.0))
-        .take_while(|&g| g <= 0.3)
-        .collect()
-}
-
-/// One line of the envelope, for a τ and κ/G.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EnvelopeRow {
-    /// Relaxation time.
-    pub tau: f64,
-    /// Bulk over shear modulus.
-    pub kappa_over_g: f64,
-    /// The largest G of the sweep whose noise calmed, every smaller one calming too
-    /// (0 if none).
-    pub largest_calm_g: f64,
-    /// The largest G of the sweep below the first that grew.
-    pub largest_stable_g: f64,
-    /// The first G of the sweep whose noise grew (infinite if none did).
-    pub first_unstable_g: f64,
-}
-
 /// Runs the sweep of SPEC §7 for the given τ and κ/G.
 pub fn sweep(taus: &[f64], kappa_ratios: &[f64]) -> Result<Vec<EnvelopeRow>> {
     let moduli = sweep_moduli();
@@ -156,74 +133,68 @@ pub fn sweep(taus: &[f64], kappa_ratios: &[f64]) -> Result<Vec<EnvelopeRow>> {
     Ok(rows)
 }
 
-/// The τ and κ/G of the sweep of SPEC §7.
-pub const SWEEP_TAUS: [f64; 5] = [0.55, 0.6, 0.8, 1.0, 1.5];
-/// The κ/G of the sweep.
-pub const SWEEP_KAPPA_RATIOS: [f64; 2] = [0.0, 3.0];
-
-const fn row(tau: f64, kappa_over_g: f64, calm: f64, stable: f64, unstable: f64) -> EnvelopeRow {
-    EnvelopeRow {
-        tau,
-        kappa_over_g,
-        largest_calm_g: calm,
-        largest_stable_g: stable,
-        first_unstable_g: unstable,
-    }
-}
-
-/// The envelope as measured on 2026-12-14 by `lbrmt stability` (the sweep of SPEC §7
-/// over [`SWEEP_TAUS`] × [`SWEEP_KAPPA_RATIOS`] × [`sweep_moduli`]); the ignored test
-/// `recorded_envelope_is_what_the_sweep_measures` re-measures it.
-pub const ENVELOPE: [EnvelopeRow; 10] = [
-    row(0.55, 0.0, 0.0, 0.0256, 0.0512),
-    row(0.55, 3.0, 0.0, 0.0064, 0.0128),
-    row(0.6, 0.0, 0.0128, 0.0512, 0.1024),
-    row(0.6, 3.0, 0.0128, 0.0128, 0.0256),
-    row(0.8, 0.0, 0.1024, 0.1024, 0.2048),
-    row(0.8, 3.0, 0.0256, 0.0512, 0.1024),
-    row(1.0, 0.0, 0.2048, 0.2048, f64::INFINITY),
-    row(1.0, 3.0, 0.0512, 0.0512, 0.1024),
-    row(1.5, 0.0, 0.2048, 0.2048, f64::INFINITY),
-    row(1.5, 3.0, 0.1024, 0.1024, 0.2048),
-];
-
-/// The largest shear modulus the units checks accept for `tau` and `kappa_over_g`: half
-/// the largest stable G of [`ENVELOPE`] (SPEC §7's factor-2 margin), taking the
-/// smallest over the measured rows that bracket τ and κ/G. `None` outside the measured
-/// ranges (τ < 0.55 or > 1.5, κ/G < 0 or > 3): there the step was never tested.
-pub fn largest_accepted_shear_modulus(tau: f64, kappa_over_g: f64) -> Option<f64> {
-    let bracket = |values: &[f64], v: f64| -> Option<(f64, f64)> {
-        let lo = values
-            .iter()
-            .copied()
-            .filter(|&x| x <= v)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let hi = values
-            .iter()
-            .copied()
-            .filter(|&x| x >= v)
-            .fold(f64::INFINITY, f64::min);
-        (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
-    };
-    let (t0, t1) = bracket(&SWEEP_TAUS, tau)?;
-    let (k0, k1) = bracket(&SWEEP_KAPPA_RATIOS, kappa_over_g)?;
-    ENVELOPE
-        .iter()
-        .filter(|r| (r.tau == t0 || r.tau == t1) && (r.kappa_over_g == k0 || r.kappa_over_g == k1))
-        .map(|r| r.largest_stable_g / 2.0)
-        .reduce(f64::min)
-}
-
+/// Stability of the coupled step (SPEC §7): the noise box calms for τ ∈ {0.6, 0.8, 1.0}
+/// and each preset's material; without the velocity filter it blows up; and the
+/// envelope recorded in [`lbrmt::stability::ENVELOPE`] is what the sweep measures.
 #[cfg(test)]
 mod tests {
     use super::*;
+    use lbrmt::stability::{ENVELOPE, SWEEP_KAPPA_RATIOS, SWEEP_TAUS};
+
+    /// Lattice G and κ of the presets (SPEC §6): shear-wave, sheet, rotor, cavity-disc.
+    const MATERIALS: [(&str, f64, f64); 4] = [
+        ("shear-wave", 0.01, 0.03),
+        ("sheet", 1.0e-4, 3.0e-4),
+        ("rotor", 6.7e-4, 2.01e-3),
+        ("cavity-disc", 6.94e-4, 0.0),
+    ];
 
     #[test]
-    fn the_accepted_modulus_takes_the_bracketing_minimum_with_a_margin() {
-        assert_eq!(largest_accepted_shear_modulus(0.8, 3.0), Some(0.0256));
-        // Between τ = 0.6 and 0.8 and κ/G between 0 and 3: the smallest of four rows.
-        assert_eq!(largest_accepted_shear_modulus(0.7, 1.0), Some(0.0064));
-        assert_eq!(largest_accepted_shear_modulus(0.5, 3.0), None);
-        assert_eq!(largest_accepted_shear_modulus(0.8, 4.0), None);
+    fn noise_in_an_all_solid_box_calms_for_every_preset_material() {
+        for tau in [0.6, 0.8, 1.0] {
+            for (name, g, kappa) in MATERIALS {
+                let outcome = run_noise_box(tau, g, kappa, true).unwrap();
+                eprintln!(
+                    "τ = {tau}, {name}: fluctuation energy ratio {:.2e} after {} steps",
+                    outcome.ratio, outcome.steps
+                );
+                assert!(outcome.calmed(), "τ = {tau}, {name}: {outcome:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn without_the_filter_the_same_box_blows_up() {
+        let (_, g, kappa) = MATERIALS[0];
+        let outcome = run_noise_box(0.8, g, kappa, false).unwrap();
+        eprintln!("without the filter: {outcome:?}");
+        assert!(outcome.grew(), "{outcome:?}");
+    }
+
+    /// The envelope that gates user cases, pinned at both its edges for every τ and κ/G it
+    /// records: the largest stable G of each row does not grow, and the next G of the
+    /// sweep (its first unstable one) does. The whole sweep is the ignored test below.
+    #[test]
+    fn the_recorded_envelope_holds_at_its_edges() {
+        for row in &ENVELOPE {
+            let kappa = |g: f64| row.kappa_over_g * g;
+            let g = row.largest_stable_g;
+            let inside = run_noise_box(row.tau, g, kappa(g), true).unwrap();
+            assert!(!inside.grew(), "{row:?}: {inside:?}");
+            if row.first_unstable_g.is_finite() {
+                let g = row.first_unstable_g;
+                let outside = run_noise_box(row.tau, g, kappa(g), true).unwrap();
+                assert!(outside.grew(), "{row:?}: {outside:?}");
+            }
+        }
+    }
+
+    /// The whole sweep (about 12 s in release): `cargo test --release --bin lbrmt -- --ignored`,
+    /// or `cargo run --release -- stability`.
+    #[test]
+    #[ignore]
+    fn recorded_envelope_is_what_the_sweep_measures() {
+        let measured = sweep(&SWEEP_TAUS, &SWEEP_KAPPA_RATIOS).unwrap();
+        assert_eq!(measured.as_slice(), ENVELOPE.as_slice());
     }
 }

@@ -5,13 +5,12 @@
 //! An LB node update moves 144 B of populations (9 doubles read, 9 written), so the
 //! roofline in MLUPS is that bandwidth / 144 B.
 
-use crate::boundary::Boundaries;
-use crate::config::{Config, Forcing};
-use crate::error::{Error, Result};
-use crate::simulation::Simulation;
-use crate::tiles::Workers;
-use lbrmt_kernels::{Specialisation, Variant};
+use lbrmt::{Error, Simulation, Variant};
 use serde::Serialize;
+
+type Result<T> = std::result::Result<T, Error>;
+
+pub use crate::bench_cases::{FsiCase, bench_config};
 use std::time::{Duration, Instant};
 
 /// Population bytes moved per node update: 9 doubles read and 9 written.
@@ -85,9 +84,10 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// Measures the streaming-store copy bandwidth over [`COPY_BYTES`] with `threads`.
+/// Measures the streaming-store copy bandwidth over [`COPY_BYTES`] with `threads`, each
+/// copying one contiguous part on its own thread (pinned to its own core if
+/// `timing.pin` and the platform reports cores).
 pub fn roofline(threads: usize, timing: Timing) -> Result<Roofline> {
-    let workers = Workers::new(threads, timing.pin)?;
     let n = COPY_BYTES / 8;
     let src = aligned_vec::AVec::<f64, aligned_vec::ConstAlign<64>>::from_iter(
         64,
@@ -97,9 +97,26 @@ pub fn roofline(threads: usize, timing: Timing) -> Result<Roofline> {
         64,
         std::iter::repeat_n(0.0, n),
     );
+    let cores = if timing.pin {
+        core_affinity::get_core_ids().unwrap_or_default()
+    } else {
+        Vec::new()
+    };
+    // Parts of whole cache lines, so that each starts 64-byte aligned as `dst` does.
+    let part = n.div_ceil(threads.max(1)).next_multiple_of(8);
     let mut copy = || {
         let start = Instant::now();
-        workers.copy_streaming(&src, &mut dst);
+        std::thread::scope(|scope| {
+            for (k, (s, d)) in src.chunks(part).zip(dst.chunks_mut(part)).enumerate() {
+                let core = cores.get(k % cores.len().max(1)).copied();
+                scope.spawn(move || {
+                    if let Some(core) = core {
+                        core_affinity::set_for_current(core);
+                    }
+                    lbrmt_kernels::fused::stream_copy(s, d);
+                });
+            }
+        });
         start.elapsed().as_secs_f64()
     };
     copy(); // first touch of the destination pages
@@ -112,25 +129,6 @@ pub fn roofline(threads: usize, timing: Timing) -> Result<Roofline> {
         threads,
         gbps: 2.0 * COPY_BYTES as f64 / median(times) / 1e9,
     })
-}
-
-/// The benchmark case for a variant: a periodic box driven by a small body force, given
-/// per node for `/field` variants (so they read the force and label arrays).
-pub fn bench_config(kernel: Variant, nx: usize, ny: usize, threads: usize, pin: bool) -> Config {
-    let mut config = Config::new(nx, ny, 0.8);
-    config.boundaries = Boundaries::periodic();
-    config.forcing = Forcing::Uniform([1e-7, 0.0]);
-    if kernel.specialisation() == Some(Specialisation::Field) {
-        config.forcing = Forcing::Field {
-            fx: vec![1e-7; nx * ny],
-            fy: vec![0.0; nx * ny],
-        };
-        config.materials = vec![0.9];
-    }
-    config.kernel = Some(kernel);
-    config.threads = Some(threads);
-    config.pin_threads = pin;
-    config
 }
 
 /// Times `sim.step()` and returns the median MLUPS over the repeats.
@@ -236,77 +234,6 @@ pub fn parse_sizes(s: &str) -> Result<Vec<(usize, usize)>> {
         .collect()
 }
 
-/// The coupled cases `lbrmt bench --fsi` times (SPEC §6 values, in lattice units).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FsiCase {
-    /// `sheet`: 300 × 100, walls top and bottom, periodic in x, a 20 × 30 sheet at
-    /// (60, 50) in a body-force channel flow with u_max = 1/60, τ = 1, G = 1e-4, κ = 3G.
-    Sheet,
-    /// `cavity-disc`: 200 × 200 lid-driven cavity (u_lid = 1/12, τ = 1, Re = 100) with a
-    /// disc of radius 40 at (120, 100), G = 0.1 u_lid² ≈ 6.94e-4, κ = 0.
-    CavityDisc,
-}
-
-impl FsiCase {
-    /// Both cases.
-    pub const ALL: [FsiCase; 2] = [FsiCase::Sheet, FsiCase::CavityDisc];
-
-    /// The case's preset name.
-    pub fn name(self) -> &'static str {
-        match self {
-            FsiCase::Sheet => "sheet",
-            FsiCase::CavityDisc => "cavity-disc",
-        }
-    }
-
-    /// The case with its body, or the same grid and flow without it.
-    pub fn config(self, with_body: bool, threads: usize, pin: bool) -> Config {
-        use crate::boundary::Side;
-        use crate::solid::{Body, BodyShape};
-        let tau = 1.0;
-        let (mut config, body) = match self {
-            FsiCase::Sheet => {
-                let (nx, ny) = (300, 100);
-                let mut config = Config::new(nx, ny, tau);
-                config.boundaries = Boundaries::channel();
-                let u_max = 1.0 / 60.0;
-                let force = 8.0 * lbrmt_kernels::d2q9::viscosity(tau) * u_max / (ny * ny) as f64;
-                config.forcing = Forcing::Uniform([force, 0.0]);
-                let mut body = Body::whole_domain(1e-4, 3e-4);
-                body.shape = BodyShape::Rectangle {
-                    center: [60.0, 50.0],
-                    width: 20.0,
-                    height: 30.0,
-                };
-                (config, body)
-            }
-            FsiCase::CavityDisc => {
-                let n = 200;
-                let lid = 1.0 / 12.0;
-                let mut config = Config::new(n, n, tau);
-                config.boundaries = Boundaries {
-                    left: Side::Wall,
-                    right: Side::Wall,
-                    bottom: Side::Wall,
-                    top: Side::MovingWall { speed: lid },
-                };
-                let mut body = Body::whole_domain(0.1 * lid * lid, 0.0);
-                body.shape = BodyShape::Disc {
-                    center: [120.0, 100.0],
-                    radius: 40.0,
-                };
-                (config, body)
-            }
-        };
-        if with_body {
-            config.bodies = vec![body];
-        }
-        config.threads = Some(threads);
-        config.pin_threads = pin;
-        config
-    }
-}
-
 /// A coupled case timed beside its fluid alone.
 #[derive(Clone, Debug)]
 pub struct FsiPair {
@@ -363,4 +290,24 @@ pub fn measure_fsi_pair(
         coupled,
         share_pct,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_are_parsed_or_refused_by_name() {
+        assert_eq!(
+            parse_sizes("300x100,4X2").unwrap(),
+            vec![(300, 100), (4, 2)]
+        );
+        for bad in ["300", "0x5", "ax3", "3x", ""] {
+            let msg = parse_sizes(bad).unwrap_err().to_string();
+            assert!(
+                msg.contains("--sizes") && msg.contains("NXxNY"),
+                "{bad:?}: {msg}"
+            );
+        }
+    }
 }

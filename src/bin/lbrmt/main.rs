@@ -1,10 +1,15 @@
 //! The `lbrmt` command line.
 
+mod bench;
+mod bench_cases;
+mod convergence;
+mod info;
 mod run_command;
+mod stability;
 
+use bench::Timing;
 use clap::{Parser, Subcommand};
 use lbrmt::Variant;
-use lbrmt::bench::{self, Timing};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -129,7 +134,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Info => {
-            print!("{}", lbrmt::info::report());
+            print!("{}", info::report());
             Ok(())
         }
         Command::Bench {
@@ -239,13 +244,10 @@ fn run_bench(
             "--min-time = {min_time} is out of range: must be between 0 and 600 seconds"
         ));
     }
-    if let Some(&t) = threads
-        .iter()
-        .find(|&&t| t == 0 || t > lbrmt::config::MAX_THREADS)
-    {
+    if let Some(&t) = threads.iter().find(|&&t| t == 0 || t > lbrmt::MAX_THREADS) {
         return Err(format!(
             "--threads = {t} is out of range: must be between 1 and {}",
-            lbrmt::config::MAX_THREADS
+            lbrmt::MAX_THREADS
         ));
     }
     // Fail before measuring anything if the JSON file cannot be written.
@@ -253,7 +255,7 @@ fn run_bench(
         std::fs::write(path, "[]\n").map_err(|e| format!("--json {}: {e}", path.display()))?;
     }
 
-    println!("{}", lbrmt::info::report());
+    println!("{}", info::report());
     let mut rooflines = Vec::new();
     for &t in threads {
         let r = bench::roofline(t, timing).map_err(|e| e.to_string())?;
@@ -345,8 +347,8 @@ fn run_shear_wave(grids: &[usize], drift: f64, out: &std::path::Path) -> Result<
         ));
     }
     std::fs::create_dir_all(out).map_err(|e| format!("--out {}: {e}", out.display()))?;
-    let rows = lbrmt::convergence::shear_wave_study(grids, drift).map_err(|e| e.to_string())?;
-    let csv = lbrmt::convergence::to_csv(&rows);
+    let rows = convergence::shear_wave_study(grids, drift).map_err(|e| e.to_string())?;
+    let csv = convergence::to_csv(&rows);
     print!("shear wave, drift U0 = {drift}\n{csv}");
     let path = out.join("convergence.csv");
     std::fs::write(&path, csv).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -374,7 +376,8 @@ fn run_shear_wave(grids: &[usize], drift: f64, out: &std::path::Path) -> Result<
 }
 
 fn run_stability() -> Result<(), String> {
-    use lbrmt::solid::stability::{ENVELOPE, SWEEP_KAPPA_RATIOS, SWEEP_TAUS, sweep, sweep_moduli};
+    use lbrmt::stability::{ENVELOPE, SWEEP_KAPPA_RATIOS, SWEEP_TAUS, sweep_moduli};
+    use stability::sweep;
     let moduli = sweep_moduli();
     println!(
         "all-solid periodic 32² box, 1e-6 velocity noise, G = {:e} to {:e} doubling; calm = below 1e-6 within 5000 steps",

@@ -1,12 +1,13 @@
-//! Wall time per phase of the coupled step on its leader, for profiling: built only with the
-//! `phase-timers` feature (`cargo run --release --features phase-timers --example
-//! fsi_steps cavity-disc`), a call that costs nothing otherwise. Sampling profilers
-//! blur these phases together, since most of them are inlined into one another.
+//! Wall time per phase of the coupled step on its leader, for profiling: kept only with
+//! the `phase-timers` feature (`cargo run --release --features phase-timers --example
+//! profile_coupled_step cavity-disc`), a call that costs nothing otherwise. Sampling
+//! profilers blur these phases together, since most of them are inlined into one
+//! another.
 
 /// The phases of a windowed body's step, in their order, then the other parts of an
 /// overlapped coupled step (those the leader spends outside the solid).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Phase {
+pub(crate) enum Phase {
     /// The filtered mid-step velocity.
     AdvectionVelocity,
     /// Heun's first stage.
@@ -36,17 +37,11 @@ pub enum Phase {
     RemainingRows,
     /// The boundaries after the LB update (folding, ghosts).
     Boundaries,
-    /// The leader waiting for the helpers at the end of its jobs (over the whole step:
-    /// it is inside the other phases' times too).
-    LeaderWaits,
-    /// The helpers waiting for the leader's next job, but for the background work they
-    /// take meanwhile (summed over the helpers).
-    HelperWaits,
 }
 
 impl Phase {
     /// Every phase.
-    pub const ALL: [Phase; 16] = [
+    const ALL: [Phase; 14] = [
         Phase::AdvectionVelocity,
         Phase::FirstStage,
         Phase::SecondStage,
@@ -61,12 +56,29 @@ impl Phase {
         Phase::Relabel,
         Phase::RemainingRows,
         Phase::Boundaries,
-        Phase::LeaderWaits,
-        Phase::HelperWaits,
     ];
 
+    fn name(self) -> &'static str {
+        match self {
+            Phase::AdvectionVelocity => "AdvectionVelocity",
+            Phase::FirstStage => "FirstStage",
+            Phase::SecondStage => "SecondStage",
+            Phase::Band => "Band",
+            Phase::BandDistance => "BandDistance",
+            Phase::Follow => "Follow",
+            Phase::Flags => "Flags",
+            Phase::FaceStress => "FaceStress",
+            Phase::Scatter => "Scatter",
+            Phase::ForceReset => "ForceReset",
+            Phase::RowSplit => "RowSplit",
+            Phase::Relabel => "Relabel",
+            Phase::RemainingRows => "RemainingRows",
+            Phase::Boundaries => "Boundaries",
+        }
+    }
+
     /// Whether the phase is part of a body's step (the others are the coupled step's).
-    pub fn is_solid(self) -> bool {
+    fn is_solid(self) -> bool {
         (self as usize) <= Phase::Scatter as usize
     }
 }
@@ -80,10 +92,6 @@ mod timers {
 
     pub fn add(phase: Phase, nanos: u64) {
         NANOS[phase as usize].fetch_add(nanos, Ordering::Relaxed);
-    }
-
-    pub fn subtract(phase: Phase, nanos: u64) {
-        NANOS[phase as usize].fetch_sub(nanos, Ordering::Relaxed);
     }
 
     pub fn total(phase: Phase) -> std::time::Duration {
@@ -108,26 +116,7 @@ pub(crate) fn timed<T>(phase: Phase, f: impl FnOnce() -> T) -> T {
     }
 }
 
-/// Runs `f`, leaving its wall time out of the phase timed around it (only
-/// [`Phase::HelperWaits`] has anything inside it to leave out).
-#[inline(always)]
-pub(crate) fn untimed<T>(f: impl FnOnce() -> T) -> T {
-    #[cfg(feature = "phase-timers")]
-    {
-        let start = std::time::Instant::now();
-        let out = f();
-        timers::subtract(Phase::HelperWaits, start.elapsed().as_nanos() as u64);
-        out
-    }
-    #[cfg(not(feature = "phase-timers"))]
-    {
-        f()
-    }
-}
-
-/// The wall time spent in `phase` so far by every body of the process, or `None` when
-/// the timers are not built.
-pub fn total(phase: Phase) -> Option<std::time::Duration> {
+fn total(phase: Phase) -> Option<std::time::Duration> {
     #[cfg(feature = "phase-timers")]
     {
         Some(timers::total(phase))
@@ -137,4 +126,44 @@ pub fn total(phase: Phase) -> Option<std::time::Duration> {
         let _ = phase;
         None
     }
+}
+
+/// The wall time of one phase of the coupled step, summed over every simulation of the
+/// process.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhaseTime {
+    /// The phase's name (e.g. `FaceStress`).
+    pub name: &'static str,
+    /// Whether it is part of a body's step; the others are the coupled step's own
+    /// (fluid rows, boundaries) or the team's waits.
+    pub solid: bool,
+    /// Whether it is a wait of the team, whose time lies inside the other phases' too.
+    pub wait: bool,
+    /// The wall time so far.
+    pub total: std::time::Duration,
+}
+
+/// The time per phase of the coupled step so far, in the step's order, then the team's
+/// waits (the leader's for its helpers, the helpers' for the leader); `None` unless the
+/// crate is built with the `phase-timers` feature.
+pub fn phase_times() -> Option<Vec<PhaseTime>> {
+    use crate::team::wait_clock::{Role, total as waited};
+    let mut out = Vec::new();
+    for phase in Phase::ALL {
+        out.push(PhaseTime {
+            name: phase.name(),
+            solid: phase.is_solid(),
+            wait: false,
+            total: total(phase)?,
+        });
+    }
+    for (name, role) in [("LeaderWaits", Role::Leader), ("HelperWaits", Role::Helper)] {
+        out.push(PhaseTime {
+            name,
+            solid: false,
+            wait: true,
+            total: waited(role)?,
+        });
+    }
+    Some(out)
 }

@@ -1,5 +1,6 @@
-//! The shear-wave convergence study (SPEC §6, §7): an all-solid periodic domain carrying
-//! a plane shear wave, against the exact solution of the linearised problem.
+//! The shear wave of SPEC §6: an all-solid periodic domain carrying a plane shear wave,
+//! and the exact solution of the linearised problem it is measured against (the
+//! convergence study of `lbrmt convergence shear-wave` runs it on several grids).
 //!
 //! With k = 2π/L, c² = G/ρ, ν = c_s²(τ_s − ½), λ = νk²/2, ω = √(c²k² − λ²) and
 //! θ = k(x − U₀t) − ωt:
@@ -18,7 +19,6 @@ use crate::simulation::Simulation;
 use crate::solid::Body;
 use lbrmt_kernels::d2q9::viscosity;
 use std::f64::consts::PI;
-use std::fmt::Write as _;
 
 /// One shear-wave run, in lattice units.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -131,81 +131,4 @@ impl ShearWave {
         let nodes = (self.n * self.ny) as f64;
         Ok((e_xi / nodes / self.n as f64, e_v / nodes / a))
     }
-}
-
-/// One row of the study.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Row {
-    /// Nodes per wavelength.
-    pub n: usize,
-    /// Grid spacing in units of L.
-    pub dx: f64,
-    /// Steps to one period.
-    pub steps: u64,
-    /// E_ξ.
-    pub e_xi: f64,
-    /// E_v.
-    pub e_v: f64,
-    /// Observed order of E_ξ against the previous grid.
-    pub order_xi: Option<f64>,
-    /// Observed order of E_v against the previous grid.
-    pub order_v: Option<f64>,
-}
-
-/// The study over `grids` (increasing), with a drift U₀ (0 for the plain wave).
-pub fn shear_wave_study(grids: &[usize], drift: f64) -> Result<Vec<Row>> {
-    if !drift.is_finite() || drift.abs() > 0.1 {
-        return Err(Error::out_of_range(
-            "--drift",
-            drift,
-            "must be a finite lattice velocity with |U₀| ≤ 0.1",
-        ));
-    }
-    let mut rows: Vec<Row> = Vec::new();
-    for &n in grids {
-        if n < 8 {
-            return Err(Error::out_of_range(
-                "--grids",
-                n,
-                "each grid must have at least 8 nodes per wavelength",
-            ));
-        }
-        let wave = ShearWave::preset(n, drift);
-        let (e_xi, e_v) = wave.errors()?;
-        let order = |prev: f64, now: f64, m: usize| (prev / now).ln() / (n as f64 / m as f64).ln();
-        let (order_xi, order_v) = match rows.last() {
-            Some(p) => (Some(order(p.e_xi, e_xi, p.n)), Some(order(p.e_v, e_v, p.n))),
-            None => (None, None),
-        };
-        rows.push(Row {
-            n,
-            dx: 1.0 / n as f64,
-            steps: wave.steps(),
-            e_xi,
-            e_v,
-            order_xi,
-            order_v,
-        });
-    }
-    Ok(rows)
-}
-
-/// The rows as CSV with the columns `n,dx,steps,e_xi,e_v,order_xi,order_v`.
-pub fn to_csv(rows: &[Row]) -> String {
-    let mut out = String::from("n,dx,steps,e_xi,e_v,order_xi,order_v\n");
-    let opt = |o: Option<f64>| o.map(|v| format!("{v:.4}")).unwrap_or_default();
-    for r in rows {
-        let _ = writeln!(
-            out,
-            "{},{:e},{},{:.6e},{:.6e},{},{}",
-            r.n,
-            r.dx,
-            r.steps,
-            r.e_xi,
-            r.e_v,
-            opt(r.order_xi),
-            opt(r.order_v)
-        );
-    }
-    out
 }

@@ -3,6 +3,7 @@
 //! stops after the current step and writes the last frame.
 
 use indicatif::{ProgressBar, ProgressStyle};
+use lbrmt::checkpoint::{RunCheckpoint, RunInfo, run_checkpoint};
 use lbrmt::output::RunOutput;
 use lbrmt::scenario::{self, Case};
 use lbrmt::{Simulation, Variant};
@@ -175,12 +176,12 @@ pub struct ResumeArgs {
 }
 
 /// Reads a run directory's latest checkpoint (or, if that one is damaged, the one
-/// before it): the case, the kernel's name, the cadences and the decoder at the state.
-fn read_checkpoint(dir: &Path) -> Result<(lbrmt::checkpoint::Checkpoint, PathBuf), String> {
+/// before it).
+fn read_checkpoint(dir: &Path) -> Result<(RunCheckpoint, PathBuf), String> {
     let latest = dir.join(CHECKPOINT);
-    let read = |path: &Path| -> Result<lbrmt::checkpoint::Checkpoint, String> {
+    let read = |path: &Path| -> Result<RunCheckpoint, String> {
         let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        lbrmt::checkpoint::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))
+        RunCheckpoint::from_bytes(&bytes).map_err(|e| format!("{}: {e}", path.display()))
     };
     match read(&latest) {
         Ok(c) => Ok((c, latest)),
@@ -198,44 +199,25 @@ fn read_checkpoint(dir: &Path) -> Result<(lbrmt::checkpoint::Checkpoint, PathBuf
 }
 
 fn restore_checkpoint(
-    checkpoint: &lbrmt::checkpoint::Checkpoint,
+    checkpoint: &RunCheckpoint,
     threads: Option<usize>,
 ) -> Result<(Simulation, Plan), String> {
-    let mut d = lbrmt::checkpoint::Decoder::new(&checkpoint.payload);
-    let bad = |e: lbrmt::Error| e.to_string();
-    let case = Case::from_toml(&d.str("the case").map_err(bad)?)
-        .map_err(|e| format!("checkpoint: {e}"))?;
-    let kernel: Variant = d
-        .str("the kernel")
-        .map_err(bad)?
+    let info = &checkpoint.info;
+    let case = Case::from_toml(&info.case).map_err(|e| format!("checkpoint: {e}"))?;
+    let kernel: Variant = info
+        .kernel
         .parse()
         .map_err(|e| format!("checkpoint: {e}"))?;
-    let every = d.u64("the output cadence").map_err(bad)?;
-    let checkpoint_every = d.u64("the checkpoint cadence").map_err(bad)?;
     let resolved = case.resolve().map_err(|e| format!("checkpoint: {e}"))?;
-    if [resolved.config.nx, resolved.config.ny] != checkpoint.grid {
-        return Err(format!(
-            "checkpoint: its header's grid {:?} is not its case's {} × {}",
-            checkpoint.grid, resolved.config.nx, resolved.config.ny
-        ));
-    }
     let mut config = resolved.config.clone();
     config.kernel = Some(kernel);
     config.threads = threads;
     let mut sim = Simulation::new(config).map_err(|e| e.to_string())?;
-    sim.load_state(&mut d).map_err(bad)?;
-    d.finish().map_err(bad)?;
-    if sim.steps() != checkpoint.step {
-        return Err(format!(
-            "checkpoint: its header says step {} and its state step {}",
-            checkpoint.step,
-            sim.steps()
-        ));
-    }
+    checkpoint.restore(&mut sim).map_err(|e| e.to_string())?;
     let plan = Plan {
         end: resolved.steps,
-        every: every.max(1),
-        checkpoint_every: checkpoint_every.max(1),
+        every: info.every.max(1),
+        checkpoint_every: info.checkpoint_every.max(1),
         case,
         resolved,
     };
@@ -282,13 +264,13 @@ pub fn resume(args: ResumeArgs) -> Result<PathBuf, String> {
 
 /// The checkpoint file's bytes for `sim` under `plan`.
 fn checkpoint_bytes(sim: &Simulation, plan: &Plan) -> Vec<u8> {
-    let mut e = lbrmt::checkpoint::Encoder::default();
-    e.str(&plan.case.to_toml());
-    e.str(&sim.kernel().name());
-    e.u64(plan.every);
-    e.u64(plan.checkpoint_every);
-    sim.save_state(&mut e);
-    lbrmt::checkpoint::encode([sim.nx(), sim.ny()], sim.steps(), &e.into_bytes())
+    let info = RunInfo {
+        case: plan.case.to_toml(),
+        kernel: sim.kernel().name(),
+        every: plan.every,
+        checkpoint_every: plan.checkpoint_every,
+    };
+    run_checkpoint(sim, &info)
 }
 
 fn write_checkpoint(sim: &Simulation, plan: &Plan, dir: &Path) -> Result<(), String> {
@@ -400,7 +382,7 @@ fn drive(sim: &mut Simulation, out: &mut RunOutput, plan: &Plan) -> Result<(), S
         "units": plan.resolved.units,
         "build": {
             "version": env!("CARGO_PKG_VERSION"),
-            "vector_features": lbrmt::info::vector_features(),
+            "vector_features": crate::info::vector_features(),
         },
     });
     out.finish(&summary).map_err(|e| e.to_string())?;

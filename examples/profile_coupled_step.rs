@@ -1,0 +1,49 @@
+//! A fixed number of steps of a preset, for profilers and for timing the coupled step:
+//!
+//! ```sh
+//! cargo run --release --example profile_coupled_step -- [PRESET] [STEPS] [THREADS]
+//! cargo run --release --features phase-timers --example profile_coupled_step -- cavity-disc 2000 1
+//! ```
+//!
+//! It prints the time per step and the MLUPS; built with the `phase-timers` feature, also
+//! the time per phase of the coupled step ([`lbrmt::phase_times`]). Defaults: `sheet`,
+//! 200 steps, 1 thread. Under `valgrind --tool=callgrind` it is a fixed amount of work.
+
+use lbrmt::scenario::preset;
+use lbrmt::{Simulation, phase_times};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let name = args.next().unwrap_or_else(|| "sheet".into());
+    let steps: u64 = args.next().map_or(Ok(200), |a| a.parse())?;
+    let threads: usize = args.next().map_or(Ok(1), |a| a.parse())?;
+    let mut config = preset(&name)?.resolve()?.config;
+    config.threads = Some(threads);
+    let mut sim = Simulation::new(config)?;
+    let start = std::time::Instant::now();
+    sim.try_run(steps)?;
+    let secs = start.elapsed().as_secs_f64();
+    println!(
+        "{name}: {steps} steps on {threads} thread(s), kernel {}: {:.1} µs per step, {:.1} MLUPS",
+        sim.kernel(),
+        1e6 * secs / steps as f64,
+        (sim.nx() * sim.ny()) as f64 * steps as f64 / secs / 1e6
+    );
+    let Some(phases) = phase_times() else {
+        return Ok(());
+    };
+    let per_step = |t: std::time::Duration| 1e6 * t.as_secs_f64() / steps as f64;
+    let (mut solid, mut other) = (0.0, 0.0);
+    for p in &phases {
+        let us = per_step(p.total);
+        if p.solid {
+            solid += us;
+        } else if !p.wait {
+            other += us;
+        }
+        println!("  {:<18} {us:7.1} µs per step", p.name);
+    }
+    println!("  {:<18} {solid:7.1} µs per step", "solid, all phases");
+    println!("  {:<18} {other:7.1} µs per step", "the rest, timed");
+    Ok(())
+}
