@@ -54,11 +54,6 @@ impl Shape {
         (self.ny + 2 * HALO) * self.stride
     }
 
-    /// Whether the grid has no nodes (never true for a validated grid).
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
     /// Index of node `(i, j)`; halo nodes have `i` or `j` in `−2..0` or `n..n + 2`.
     #[inline]
     pub fn idx(&self, i: isize, j: isize) -> usize {
@@ -67,17 +62,17 @@ impl Shape {
         (j + HALO as isize) as usize * self.stride + (i + HALO as isize) as usize
     }
 
+    /// Whether node (i, j) is an interior node.
+    #[cfg(test)]
+    pub fn is_interior(&self, i: isize, j: isize) -> bool {
+        i >= 0 && j >= 0 && (i as usize) < self.nx && (j as usize) < self.ny
+    }
+
     /// Index range of the interior nodes of row `j` (which may be a halo row).
     #[inline]
     pub fn row(&self, j: isize) -> std::ops::Range<usize> {
         let start = self.idx(0, j);
         start..start + self.nx
-    }
-
-    /// Whether `(i, j)` is an interior node.
-    #[inline]
-    pub fn is_interior(&self, i: isize, j: isize) -> bool {
-        i >= 0 && j >= 0 && (i as usize) < self.nx && (j as usize) < self.ny
     }
 }
 
@@ -238,6 +233,7 @@ impl Lattice {
     }
 
     /// Population `q` of buffer `buffer` (0 or 1), for layout checks.
+    #[cfg(test)]
     pub fn buffer(&self, buffer: usize, q: usize) -> &[f64] {
         &self.pops[self.pop_range(buffer, q)]
     }
@@ -293,6 +289,7 @@ impl Lattice {
     }
 
     /// Population `q` at node `(i, j)` of the latest post-collision buffer.
+    #[cfg(test)]
     pub fn f_at(&self, q: usize, i: isize, j: isize) -> f64 {
         self.f(q)[self.shape.idx(i, j)]
     }
@@ -310,11 +307,6 @@ impl Lattice {
         &mut self.fields[off..off + len]
     }
 
-    /// A macroscopic field at node `(i, j)`.
-    pub fn field_at(&self, field: Field, i: isize, j: isize) -> f64 {
-        self.field(field)[self.shape.idx(i, j)]
-    }
-
     /// The velocity (read) and the force density (written), borrowed at once: what the
     /// solid step reads and writes between two LB steps.
     pub fn velocity_and_force_mut(&mut self) -> ([&[f64]; 2], [&mut [f64]; 2]) {
@@ -328,11 +320,6 @@ impl Lattice {
         let len = self.shape.len();
         let [rho, _, _, fx, fy] = split_arrays(&mut self.fields, &self.field_offsets, len);
         (&*rho, [fx, fy])
-    }
-
-    /// The material labels.
-    pub fn labels(&self) -> &[u8] {
-        &self.labels
     }
 
     /// The material labels, mutable.

@@ -13,79 +13,19 @@ use crate::tiles::{Tiling, Workers, default_tile_height};
 use lbrmt_kernels::fused::{Stores, Width};
 use lbrmt_kernels::{Specialisation, Variant};
 
+mod bodies;
+mod grid;
+mod health;
 mod overlap;
 pub(crate) mod phases;
+mod state;
 
-/// A body's displacement and level set on the grid, row-major (`j * nx + i`), NaN where
-/// the body has no d (beyond its band).
-#[derive(Clone, Debug, PartialEq)]
-pub struct BodyFields {
-    /// d = x − ξ, x and y components.
-    pub displacement: [Vec<f64>; 2],
-    /// φ = φ₀(ξ): negative inside the body; in the band, the distance to the interface.
-    pub level_set: Vec<f64>,
-}
-
-/// A read-only view of one per-node field over the interior nodes.
-#[derive(Clone, Copy, Debug)]
-pub struct Grid<'a> {
-    data: &'a [f64],
-    shape: Shape,
-}
-
-impl<'a> Grid<'a> {
-    /// Nodes along x.
-    pub fn nx(&self) -> usize {
-        self.shape.nx
-    }
-
-    /// Nodes along y.
-    pub fn ny(&self) -> usize {
-        self.shape.ny
-    }
-
-    /// The value at interior node `(i, j)`, `i < nx`, `j < ny`.
-    pub fn at(&self, i: usize, j: usize) -> f64 {
-        assert!(
-            i < self.shape.nx && j < self.shape.ny,
-            "node ({i}, {j}) is outside the grid"
-        );
-        self.data[self.shape.idx(i as isize, j as isize)]
-    }
-
-    /// The interior nodes of row `j`, contiguous.
-    pub fn row(&self, j: usize) -> &'a [f64] {
-        assert!(j < self.shape.ny, "row {j} is outside the grid");
-        &self.data[self.shape.row(j as isize)]
-    }
-
-    /// Every interior value, row-major (`index = j * nx + i`).
-    pub fn to_vec(&self) -> Vec<f64> {
-        (0..self.shape.ny)
-            .flat_map(|j| self.row(j).iter().copied())
-            .collect()
-    }
-
-    /// The whole array the view reads, without a copy: node (i, j) is
-    /// `data[first + j * stride + i]` (the rest is halo and padding). Borrowed from the
-    /// simulation, so valid until it next steps.
-    pub fn raw(&self) -> (&'a [f64], usize, usize) {
-        (self.data, self.shape.idx(0, 0), self.shape.stride)
-    }
-
-    /// Sum over the interior nodes.
-    pub fn sum(&self) -> f64 {
-        (0..self.shape.ny)
-            .map(|j| self.row(j).iter().sum::<f64>())
-            .sum()
-    }
-}
+pub use grid::{BodyFields, Grid};
 
 /// Fewest nodes per worker for an extra thread to pay for its synchronisation (a few
-/// microseconds per step): a 128 × 48 grid ran at 300 MLUPS on one thread and 323 on
-/// two (`cargo run --release --example step_probe 128 48 2 24`), so below about 4 096
-/// nodes a worker a second thread gains nothing and oversubscribes the machine when
-/// several simulations run at once.
+/// microseconds per step): on smaller grids a second thread gains next to nothing
+/// (`docs/performance.md`) and oversubscribes the machine when several simulations
+/// run at once.
 pub const MIN_NODES_PER_THREAD: usize = 4096;
 
 /// The default worker count: every core, but no more than the grid keeps busy.
@@ -371,8 +311,9 @@ impl Simulation {
     /// Advances one time step.
     ///
     /// With several threads, each call starts the workers and lets them go back to
-    /// sleep, which costs a thread wake-up (30–50 µs on a 2-core VM); for throughput
-    /// advance many steps at once with [`Simulation::run`], during which they spin.
+    /// sleep, which costs a thread wake-up, as long as a small grid's whole step; for
+    /// throughput advance many steps at once with [`Simulation::run`], during which
+    /// they spin.
     pub fn step(&mut self) {
         self.run(1);
     }
@@ -498,292 +439,9 @@ impl Simulation {
         Ok(())
     }
 
-    /// The largest |Hσ| component at the faces of body `k`, if it has a shape.
-    pub fn body_max_stress(&self, k: usize) -> Option<Result<f64>> {
-        match self.solids.get(k)? {
-            Solid::Whole(_) => None,
-            Solid::Windowed(w) => Some(w.max_stress()),
-        }
-    }
-
-    /// The state a checkpoint needs to continue this run bit for bit (the lattice with
-    /// both buffers, the step, the forcing, the bodies), as bytes for
-    /// [`Simulation::restore_state`].
-    pub fn state(&self) -> Vec<u8> {
-        let mut e = crate::checkpoint::Encoder::default();
-        self.save_state(&mut e);
-        e.into_bytes()
-    }
-
-    /// Continues from what [`Simulation::state`] gave, in a simulation built from the
-    /// same configuration; bytes of another configuration, damaged or left over are
-    /// refused with [`Error::Checkpoint`].
-    pub fn restore_state(&mut self, bytes: &[u8]) -> Result<()> {
-        let mut d = crate::checkpoint::Decoder::new(bytes);
-        self.load_state(&mut d)?;
-        d.finish()
-    }
-
-    pub(crate) fn save_state(&self, e: &mut crate::checkpoint::Encoder) {
-        e.u64(self.steps);
-        e.f64(self.driving[0]);
-        e.f64(self.driving[1]);
-        e.bool(self.coefficients.uniform_force.is_some());
-        let f = self.coefficients.uniform_force.unwrap_or_default();
-        e.f64(f[0]);
-        e.f64(f[1]);
-        e.bool(self.coefficients.uniform_omega.is_some());
-        e.f64(self.coefficients.uniform_omega.unwrap_or_default());
-        e.bool(self.forced.is_some());
-        // Node by node, as before the runs: checkpoints keep their format.
-        let nodes: Vec<usize> = (self.forced.iter().flatten())
-            .flat_map(|&(g, len)| g..g + len)
-            .collect();
-        e.usizes(&nodes);
-        e.usizes(&self.labelled.iter().map(|&(g, _)| g).collect::<Vec<_>>());
-        e.bytes(&self.labelled.iter().map(|&(_, l)| l).collect::<Vec<_>>());
-        self.lattice.save(e);
-        e.usize(self.solids.len());
-        for solid in &self.solids {
-            match solid {
-                Solid::Whole(s) => s.save(e),
-                Solid::Windowed(w) => w.save(e),
-            }
-        }
-    }
-
-    pub(crate) fn load_state(&mut self, d: &mut crate::checkpoint::Decoder) -> Result<()> {
-        let steps = d.u64("the step")?;
-        let driving = [d.f64("the driving force")?, d.f64("the driving force")?];
-        let has_force = d.bool("the force flag")?;
-        let force = [d.f64("the force")?, d.f64("the force")?];
-        let has_omega = d.bool("the ω flag")?;
-        let omega = d.f64("ω")?;
-        let has_forced = d.bool("the forced flag")?;
-        let forced = d.usizes("the forced nodes")?;
-        let labelled_nodes = d.usizes("the labelled nodes")?;
-        let labelled_labels = d.bytes("the labelled labels", Some(labelled_nodes.len()))?;
-        let len = self.lattice.shape().len();
-        if let Some(&g) = forced.iter().chain(&labelled_nodes).find(|&&g| g >= len) {
-            return Err(Error::Checkpoint(format!(
-                "node index {g} lies outside the grid"
-            )));
-        }
-        self.lattice.load(d)?;
-        let bodies = d.usize("the number of bodies")?;
-        if bodies != self.solids.len() {
-            return Err(Error::Checkpoint(format!(
-                "{bodies} bodies where the case has {}",
-                self.solids.len()
-            )));
-        }
-        let domain = self.domain();
-        for solid in &mut self.solids {
-            match solid {
-                Solid::Whole(s) => s.load(d)?,
-                Solid::Windowed(w) => w.load(&domain, d)?,
-            }
-        }
-        self.steps = steps;
-        self.driving = driving;
-        self.coefficients.uniform_force = has_force.then_some(force);
-        self.coefficients.uniform_omega = has_omega.then_some(omega);
-        self.forced = has_forced.then(|| node_runs(&forced));
-        self.labelled = labelled_nodes.into_iter().zip(labelled_labels).collect();
-        self.failure = None;
-        Ok(())
-    }
-
-    /// Checks the state for what makes a run meaningless (cheap: one pass over the grid
-    /// and the bodies' solid nodes): a non-finite or non-positive density, a non-finite
-    /// velocity, a lattice Mach number above [`crate::units::MAX_MACH`], or J ≤ 0 in a
-    /// body. The error names the step, the node, the quantity and its value.
-    pub fn health(&self) -> Result<()> {
-        let (rho, ux, uy) = (self.rho(), self.ux(), self.uy());
-        let fail = |i: usize, j: usize, quantity: &str, value: f64| Error::Health {
-            step: self.steps,
-            i,
-            j,
-            quantity: quantity.into(),
-            value,
-        };
-        let c_s = lbrmt_kernels::d2q9::CS2.sqrt();
-        // The worst node, not the first in scan order: a blow-up spreads from where it
-        // starts, and the start is what the user needs.
-        let mut lowest = (f64::INFINITY, 0, 0);
-        let mut fastest = (0.0f64, 0, 0);
-        for j in 0..self.ny() {
-            let (r, u, v) = (rho.row(j), ux.row(j), uy.row(j));
-            for i in 0..self.nx() {
-                if !r[i].is_finite() {
-                    return Err(fail(i, j, "density", r[i]));
-                }
-                if !u[i].is_finite() {
-                    return Err(fail(i, j, "velocity x", u[i]));
-                }
-                if !v[i].is_finite() {
-                    return Err(fail(i, j, "velocity y", v[i]));
-                }
-                if r[i] < lowest.0 {
-                    lowest = (r[i], i, j);
-                }
-                let mach = u[i].hypot(v[i]) / c_s;
-                if mach > fastest.0 {
-                    fastest = (mach, i, j);
-                }
-            }
-        }
-        if lowest.0 <= 0.0 {
-            return Err(fail(lowest.1, lowest.2, "density", lowest.0));
-        }
-        if fastest.0 > crate::units::MAX_MACH {
-            return Err(fail(fastest.1, fastest.2, "lattice Mach number", fastest.0));
-        }
-        let domain = self.domain();
-        for (k, solid) in self.solids.iter().enumerate() {
-            let smallest = match solid {
-                Solid::Windowed(w) => w.smallest_det(&domain),
-                Solid::Whole(s) => Some(s.smallest_det()),
-            };
-            if let Some(((i, j), det)) = smallest
-                && (det.is_nan() || det <= 0.0)
-            {
-                return Err(fail(i, j, &format!("bodies[{k}] J = 1/det ∇ξ"), 1.0 / det));
-            }
-        }
-        Ok(())
-    }
-
     /// The domain's boundaries.
     pub fn boundaries(&self) -> Boundaries {
         self.boundaries
-    }
-
-    /// Replaces body `k`'s anchor (e.g. to prescribe its angle step by step from
-    /// outside: an anchor whose `amplitude` and `period` give the angle wanted); `None`
-    /// frees the body.
-    pub fn set_anchor(&mut self, k: usize, anchor: Option<crate::solid::Anchor>) -> Result<()> {
-        if let Some(a) = anchor {
-            a.validate(&format!("bodies[{k}].anchor"))?;
-        }
-        match self.solids.get_mut(k) {
-            Some(Solid::Windowed(w)) => {
-                w.set_anchor(anchor);
-                Ok(())
-            }
-            Some(Solid::Whole(_)) => Err(Error::out_of_range(
-                format!("bodies[{k}].anchor"),
-                "given",
-                "a body that fills the domain cannot be anchored",
-            )),
-            None => Err(Error::out_of_range(
-                "body",
-                k,
-                format!("there are {} bodies", self.solids.len()),
-            )),
-        }
-    }
-
-    /// The number of bodies.
-    pub fn body_count(&self) -> usize {
-        self.solids.len()
-    }
-
-    /// The displacement d = x − ξ and level set φ of body `k` on the grid (row-major,
-    /// `j * nx + i`), NaN where the body has no d (beyond its band); `None` for a body
-    /// that fills the domain (see [`Simulation::displacement`]) or does not exist.
-    pub fn body_fields(&self, k: usize) -> Option<BodyFields> {
-        let Solid::Windowed(w) = self.solids.get(k)? else {
-            return None;
-        };
-        let shape = self.lattice.shape();
-        let n = shape.nx * shape.ny;
-        let mut fields = BodyFields {
-            displacement: [vec![f64::NAN; n], vec![f64::NAN; n]],
-            level_set: vec![f64::NAN; n],
-        };
-        let [dx, dy] = &mut fields.displacement;
-        w.write_fields(&self.domain(), [dx, dy], &mut fields.level_set);
-        Some(fields)
-    }
-
-    /// [`Simulation::body_fields`] into the caller's arrays (`nx * ny` each, row-major),
-    /// without allocating: NaN where the body has no d.
-    pub fn copy_body_fields(
-        &self,
-        k: usize,
-        displacement: [&mut [f64]; 2],
-        level_set: &mut [f64],
-    ) -> Result<()> {
-        let n = self.nx() * self.ny();
-        for (name, len) in [
-            ("displacement[0]", displacement[0].len()),
-            ("displacement[1]", displacement[1].len()),
-            ("level_set", level_set.len()),
-        ] {
-            if len != n {
-                return Err(Error::out_of_range(
-                    format!("{name} (length)"),
-                    len,
-                    format!("must be nx × ny = {n}"),
-                ));
-            }
-        }
-        let Some(Solid::Windowed(w)) = self.solids.get(k) else {
-            return Err(Error::out_of_range(
-                "body",
-                k,
-                format!(
-                    "must be one of the {} bodies, with a shape",
-                    self.solids.len()
-                ),
-            ));
-        };
-        let [dx, dy] = displacement;
-        for v in dx
-            .iter_mut()
-            .chain(dy.iter_mut())
-            .chain(level_set.iter_mut())
-        {
-            *v = f64::NAN;
-        }
-        w.write_fields(&self.domain(), [dx, dy], level_set);
-        Ok(())
-    }
-
-    /// The unwrapped positions of the nodes inside body `k` (φ < 0), if it has a shape.
-    pub fn body_solid_positions(&self, k: usize) -> Option<Vec<[f64; 2]>> {
-        match self.solids.get(k)? {
-            Solid::Whole(_) => None,
-            Solid::Windowed(w) => Some(w.solid_positions()),
-        }
-    }
-
-    /// Σ H det(∇ξ) for body `k`: the reference area it came from, if its level set and
-    /// map agree; `None` for a body that fills the domain.
-    pub fn body_reference_area(&self, k: usize) -> Option<f64> {
-        match self.solids.get(k)? {
-            Solid::Whole(_) => None,
-            Solid::Windowed(w) => Some(w.reference_area()),
-        }
-    }
-
-    /// The nodes inside body `k` (φ < 0), if it has a shape.
-    pub fn body_solid_nodes(&self, k: usize) -> Option<usize> {
-        match self.solids.get(k)? {
-            Solid::Whole(_) => None,
-            Solid::Windowed(w) => Some(w.solid_nodes()),
-        }
-    }
-
-    /// The area (Σ H over the nodes) and H-weighted centroid of body `k`, in lattice
-    /// units, the centroid unwrapped across periodic edges; `None` for a body that fills
-    /// the domain or does not exist.
-    pub fn body_area_and_centroid(&self, k: usize) -> Option<(f64, [f64; 2])> {
-        match self.solids.get(k)? {
-            Solid::Whole(_) => None,
-            Solid::Windowed(w) => Some(w.area_and_centroid()),
-        }
     }
 
     fn one_step(&mut self, team: &Team, kernel: Variant) {
@@ -828,16 +486,6 @@ impl Simulation {
             InPlaceStep::Local => fill_ghosts_but_periodic_x(&mut self.lattice, &self.boundaries),
         }
         self.steps += 1;
-    }
-
-    /// The displacement d = x − ξ of body `k` (x and y components) if it fills the whole
-    /// domain (bodies with a shape keep theirs in a window that follows them).
-    pub fn displacement(&self, k: usize) -> Option<[Grid<'_>; 2]> {
-        let shape = self.lattice.shape();
-        match self.solids.get(k)? {
-            Solid::Whole(s) => Some(s.displacement().map(|data| Grid { data, shape })),
-            Solid::Windowed(_) => None,
-        }
     }
 
     /// The force density of the last step (x and y).
@@ -887,8 +535,7 @@ impl Simulation {
     /// everywhere, which is what its benchmark measures. The one chosen here takes each
     /// coefficient per row as the `/uniform` rows do, uniform wherever the grid has it
     /// so and per node elsewhere, which computes the same numbers: a coupled run with
-    /// one τ then skips the per-node label look-up of ω (`examples/fsi_steps sheet` on 2
-    /// threads, four interleaved runs: a row's update 1 357–1 500 → 1 276–1 338 ns).
+    /// one τ then skips the per-node label look-up of ω.
     fn stepping_kernel(&self) -> Variant {
         match self.requested {
             None => self.kernel().with_specialisation(Specialisation::Uniform),
@@ -946,8 +593,12 @@ impl Simulation {
         p
     }
 
-    /// The lattice, for inspection of populations and layout.
-    pub fn lattice(&self) -> &Lattice {
-        &self.lattice
+    /// Population `q` (0–8, the velocities of SPEC §2) after the last collision, with
+    /// the ghost layer filled: the state the next step streams from. Panics if `q > 8`.
+    pub fn population(&self, q: usize) -> Grid<'_> {
+        Grid {
+            data: self.lattice.f(q),
+            shape: self.lattice.shape(),
+        }
     }
 }

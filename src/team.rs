@@ -1,9 +1,7 @@
 //! A team of spinning workers for the duration of a run.
 //!
 //! A step of a cache-resident grid takes tens of microseconds; waking a sleeping thread
-//! through the kernel costs about as much on these VMs (measured with
-//! `cargo run --release --example sync_probe`: 30–50 µs per `broadcast`, 0.1–6 µs per
-//! `join` depending on whether the other worker had fallen asleep). So for a run of many
+//! through the kernel costs about as much on a VM. So for a run of many
 //! steps the pool's workers each enter a loop that spins on an epoch counter, and the
 //! leader hands them one job per phase: the synchronisation then costs a few cache-line
 //! transfers instead of system calls.
@@ -14,9 +12,10 @@
 //! not depend on the solid step, so that the solid's serial parts no longer leave a
 //! core idle. The solid's passes are open jobs (`Team::run_open`): a helper inside a
 //! unit of background work when one starts joins it late or not at all, and the leader
-//! does not wait for it (`fsi_steps sheet` on 2 threads, interleaved, median µs a step
-//! over ten runs each: 173.3 before, 163.4 after; the leader's waits 12.2 → 7.1 µs a
-//! step by the phase timers).
+//! does not wait for it.
+//!
+//! The file is long for one reason: its tests, a third of it, exercise every way a
+//! member can join, miss or leave a job.
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -394,6 +393,74 @@ impl Drop for Dismiss<'_> {
     }
 }
 
+/// The time members spend waiting, per role, summed over every team of the process:
+/// kept only with the `phase-timers` feature (a profiling aid), a call that costs
+/// nothing otherwise.
+pub(crate) mod wait_clock {
+    /// Who waits.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub(crate) enum Role {
+        /// The leader, for the helpers at the end of its jobs.
+        Leader,
+        /// The helpers, for the leader's next job (less the background work they take).
+        Helper,
+    }
+
+    #[cfg(feature = "phase-timers")]
+    static NANOS: [std::sync::atomic::AtomicU64; 2] =
+        [const { std::sync::atomic::AtomicU64::new(0) }; 2];
+
+    /// Runs `f`, adding its wall time to `role`'s waits when the clock is built.
+    #[inline(always)]
+    pub(crate) fn timed<T>(role: Role, f: impl FnOnce() -> T) -> T {
+        #[cfg(feature = "phase-timers")]
+        {
+            let start = std::time::Instant::now();
+            let out = f();
+            let nanos = start.elapsed().as_nanos() as u64;
+            NANOS[role as usize].fetch_add(nanos, std::sync::atomic::Ordering::Relaxed);
+            out
+        }
+        #[cfg(not(feature = "phase-timers"))]
+        {
+            let _ = role;
+            f()
+        }
+    }
+
+    /// Runs `f` (work a helper takes while waiting), leaving its time out of the
+    /// helpers' waits.
+    #[inline(always)]
+    pub(crate) fn untimed<T>(f: impl FnOnce() -> T) -> T {
+        #[cfg(feature = "phase-timers")]
+        {
+            let start = std::time::Instant::now();
+            let out = f();
+            let nanos = start.elapsed().as_nanos() as u64;
+            NANOS[Role::Helper as usize].fetch_sub(nanos, std::sync::atomic::Ordering::Relaxed);
+            out
+        }
+        #[cfg(not(feature = "phase-timers"))]
+        {
+            f()
+        }
+    }
+
+    /// The waits of `role` so far, or `None` when the clock is not built.
+    pub(crate) fn total(role: Role) -> Option<std::time::Duration> {
+        #[cfg(feature = "phase-timers")]
+        {
+            let nanos = NANOS[role as usize].load(std::sync::atomic::Ordering::Relaxed);
+            Some(std::time::Duration::from_nanos(nanos))
+        }
+        #[cfg(not(feature = "phase-timers"))]
+        {
+            let _ = role;
+            None
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -593,74 +660,6 @@ mod tests {
                 "the leader unwound while the helper was in the job (open: {open})"
             );
             team.quit.store(false, Ordering::Release);
-        }
-    }
-}
-
-/// The time members spend waiting, per role, summed over every team of the process:
-/// kept only with the `phase-timers` feature (a profiling aid), a call that costs
-/// nothing otherwise.
-pub(crate) mod wait_clock {
-    /// Who waits.
-    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-    pub(crate) enum Role {
-        /// The leader, for the helpers at the end of its jobs.
-        Leader,
-        /// The helpers, for the leader's next job (less the background work they take).
-        Helper,
-    }
-
-    #[cfg(feature = "phase-timers")]
-    static NANOS: [std::sync::atomic::AtomicU64; 2] =
-        [const { std::sync::atomic::AtomicU64::new(0) }; 2];
-
-    /// Runs `f`, adding its wall time to `role`'s waits when the clock is built.
-    #[inline(always)]
-    pub(crate) fn timed<T>(role: Role, f: impl FnOnce() -> T) -> T {
-        #[cfg(feature = "phase-timers")]
-        {
-            let start = std::time::Instant::now();
-            let out = f();
-            let nanos = start.elapsed().as_nanos() as u64;
-            NANOS[role as usize].fetch_add(nanos, std::sync::atomic::Ordering::Relaxed);
-            out
-        }
-        #[cfg(not(feature = "phase-timers"))]
-        {
-            let _ = role;
-            f()
-        }
-    }
-
-    /// Runs `f` (work a helper takes while waiting), leaving its time out of the
-    /// helpers' waits.
-    #[inline(always)]
-    pub(crate) fn untimed<T>(f: impl FnOnce() -> T) -> T {
-        #[cfg(feature = "phase-timers")]
-        {
-            let start = std::time::Instant::now();
-            let out = f();
-            let nanos = start.elapsed().as_nanos() as u64;
-            NANOS[Role::Helper as usize].fetch_sub(nanos, std::sync::atomic::Ordering::Relaxed);
-            out
-        }
-        #[cfg(not(feature = "phase-timers"))]
-        {
-            f()
-        }
-    }
-
-    /// The waits of `role` so far, or `None` when the clock is not built.
-    pub(crate) fn total(role: Role) -> Option<std::time::Duration> {
-        #[cfg(feature = "phase-timers")]
-        {
-            let nanos = NANOS[role as usize].load(std::sync::atomic::Ordering::Relaxed);
-            Some(std::time::Duration::from_nanos(nanos))
-        }
-        #[cfg(not(feature = "phase-timers"))]
-        {
-            let _ = role;
-            None
         }
     }
 }

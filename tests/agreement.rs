@@ -20,11 +20,7 @@ struct State {
 }
 
 fn state(sim: &Simulation) -> State {
-    let lat = sim.lattice();
-    let s = lat.shape();
-    let pops = (0..9)
-        .flat_map(|q| (0..s.ny as isize).flat_map(move |j| lat.f(q)[s.row(j)].to_vec()))
-        .collect();
+    let pops = (0..9).flat_map(|q| sim.population(q).to_vec()).collect();
     let mut u = sim.ux().to_vec();
     u.extend(sim.uy().to_vec());
     State {

@@ -23,10 +23,9 @@ fn random_channel(seed: u64) -> Config {
 
 fn assert_same_bits(a: &Simulation, b: &Simulation) {
     for q in 0..9 {
-        let (fa, fb) = (a.lattice().f(q), b.lattice().f(q));
-        for j in 0..a.ny() as isize {
-            let row = a.lattice().shape().row(j);
-            assert_eq!(&fa[row.clone()], &fb[row], "population {q}, row {j}");
+        let (fa, fb) = (a.population(q), b.population(q));
+        for j in 0..a.ny() {
+            assert_eq!(fa.row(j), fb.row(j), "population {q}, row {j}");
         }
     }
 }
@@ -82,13 +81,11 @@ fn labels_change_the_relaxation_where_they_are_set() {
     b.step();
     let (i, j) = (100 % 23, 100 / 23);
     assert_ne!(a.ux().at(i, j).to_bits(), 0);
-    let differ = (0..9).any(|q| {
-        a.lattice().f_at(q, i as isize, j as isize) != b.lattice().f_at(q, i as isize, j as isize)
-    });
+    let differ = (0..9).any(|q| a.population(q).at(i, j) != b.population(q).at(i, j));
     assert!(differ, "the labelled node must relax differently");
     assert_eq!(
-        a.lattice().f_at(0, 3, 3),
-        b.lattice().f_at(0, 3, 3),
+        a.population(0).at(3, 3),
+        b.population(0).at(3, 3),
         "far nodes are unaffected after one step"
     );
 }
@@ -111,7 +108,7 @@ fn initial_state_reports_the_given_velocity_under_a_force() {
     }
     // Post-collision momentum is ρu + F/2 (SPEC §2).
     let px: f64 = (0..9)
-        .map(|q| f64::from(lbrmt_kernels::d2q9::CX[q]) * sim.lattice().f_at(q, 3, 3))
+        .map(|q| f64::from(lbrmt_kernels::d2q9::CX[q]) * sim.population(q).at(3, 3))
         .sum();
     assert!(
         (px - (1.2 * 0.02 + 0.5e-3)).abs() < 1e-15,

@@ -101,8 +101,8 @@ pub fn face_heavisides(here: &[f64], behind: &[f64], w: f64, out: &mut [f64]) {
 }
 
 /// sin(π r) for |r| ≤ 1. A face pass evaluates it at every face near the interface,
-/// where libm's `sin` (with its general argument reduction) cost ~5 % of a `sheet`
-/// step. Here the reduction is exact: sin is odd, sin(π a) = sin(π (1 − a)) (the
+/// where libm's `sin` (with its general argument reduction) was a visible part of a
+/// coupled step. Here the reduction is exact: sin is odd, sin(π a) = sin(π (1 − a)) (the
 /// smaller of a and 1 − a is taken), and
 /// sin(π t) = cos(π (½ − t)), each difference exact by Sterbenz's lemma, down to an
 /// argument within π/4, where FreeBSD's `__kernel_sin` and `__kernel_cos` polynomials

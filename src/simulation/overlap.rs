@@ -14,13 +14,6 @@
 //! body a helper done with the free rows takes the busy ones whose force is final while
 //! the pass goes on. Each row is computed by the same code whenever it runs, so the
 //! results are bit-identical to the plain sequence's (`tests/overlap.rs`).
-//!
-//! Measured (`examples/fsi_steps`, 2 threads, interleaved, median µs a step):
-//! `cavity-disc` 363.2 → 340.9 over eight runs each, its serial scatter (13.6 µs) gone
-//! into the shared face pass; `sheet` within the noise (143.9 and 147.6 over ten; the
-//! phase timers: rows after the solid step 39.7 → 27.6 µs, but the face pass 31.6 →
-//! 35.4 and the leader's solid step longer by as much while the helper updates rows
-//! beside it).
 
 use super::phases::{Phase, timed};
 use super::{Runs, Simulation, relabel, reset_force};

@@ -8,6 +8,9 @@
 //! 2^−(|Δi| + |Δj|); r starts at 2 and grows while there are fewer than 3 donors or the
 //! 3 × 3 normal matrix's reciprocal condition number (1-norm) is below 1e-8, up to 6. Its
 //! value is C.
+//!
+//! The file is long for one reason: its tests, the last third, check the fits against
+//! exact linear and quadratic fields and the layers against their definition.
 
 /// No layer: beyond the band.
 pub const NO_LAYER: u8 = u8::MAX;

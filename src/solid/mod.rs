@@ -5,12 +5,14 @@
 //! (the shear wave of SPEC §6) needs no level set, band or window; a body with a shape
 //! lives in a window that follows it (`window.rs`), with its level set and band.
 
+mod advection;
 pub(crate) mod band;
 mod coupling;
-mod passes;
+mod faces;
 mod reinit;
 mod rows;
 mod shape;
+mod stencils;
 mod window;
 
 pub(crate) use coupling::SolidState;

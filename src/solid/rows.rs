@@ -8,9 +8,8 @@ use std::sync::Mutex;
 
 /// The window size (nodes) from which a pass's rows are shared with a helper that still
 /// has background work ([`Join::Now`]); below it the helper joins once the background
-/// is done. Between the two cases measured (`fsi_steps`, 2 threads, interleaved, median
-/// µs a step over 8–10 runs): `sheet`'s 40 × 50 window, 165.4 shared and 151.9 not;
-/// `cavity-disc`'s 100 × 100, 400.3 shared and 437.8 not.
+/// is done. The threshold lies between the windows of the two coupled bench cases:
+/// `sheet`'s 40 × 50 window was faster not shared, `cavity-disc`'s 100 × 100 shared.
 const SHARED_PASS_NODES: usize = 4096;
 
 /// Runs `job(rows, parts)` on every member for each chunk it takes of the `h` rows of a window
@@ -65,9 +64,7 @@ pub(crate) fn for_rows_with<const N: usize, U: Send>(
 ) {
     let members = team.members();
     // Two chunks per member, one for a lone member: enough to even the members out,
-    // and each chunk's rows stay together (`fsi_steps sheet` on 2 threads, interleaved,
-    // median µs a step: 159.7 with two per member, 165.2 with four, 166.4 with eight;
-    // again, two against four: 157.1 and 163.8; two against one: 172.2 and 182.6).
+    // and each chunk's rows stay together (more chunks cost more than they evened out).
     let chunk = if members == 1 {
         h.max(1)
     } else {

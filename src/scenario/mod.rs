@@ -1,0 +1,342 @@
+//! Cases in physical units: the presets of SPEC §6 and TOML case files with the same
+//! fields (`lbrmt cases --show NAME` prints a preset as a file to copy and edit).
+//!
+//! A case resolves to a [`Config`] in lattice units through [`Units`], with the checks of
+//! SPEC §5: τ > ½, the lattice Mach number, the stability envelope of the coupled step,
+//! grids large enough for a body and its band, and positive finite inputs.
+
+use crate::boundary::{Boundaries, Side};
+use crate::config::{Config, Forcing, Initial};
+use crate::error::positive;
+use crate::error::{Error, Result};
+use crate::solid::{Anchor, Body, BodyShape};
+use crate::stability::largest_accepted_shear_modulus;
+use crate::units::{LatticeValues, Units};
+use lbrmt_kernels::d2q9::CS2;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+mod presets;
+mod resolve;
+
+pub use presets::{PRESETS, preset};
+pub use resolve::{MAX_STEPS, MIN_BODY_NODES, Resolved};
+
+/// A case, in SI units.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// The case's name (the output directory starts with it).
+    pub name: String,
+    /// The domain and its boundaries.
+    pub domain: DomainSpec,
+    /// The fluid.
+    pub fluid: FluidSpec,
+    /// What drives the flow and how it starts.
+    #[serde(default)]
+    pub flow: FlowSpec,
+    /// Soft bodies.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bodies: Vec<BodySpec>,
+    /// How long to run and how often to write.
+    pub run: RunSpec,
+}
+
+/// The rectangle `[0, size[0]] × [0, size[1]]` m, cut into nodes of `dx`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    /// Width and height, m.
+    pub size: [f64; 2],
+    /// Node spacing, m; must divide both sizes.
+    pub dx: f64,
+    /// The side at x = 0.
+    pub left: SideSpec,
+    /// The side at x = `size[0]`.
+    pub right: SideSpec,
+    /// The side at y = 0.
+    pub bottom: SideSpec,
+    /// The side at y = `size[1]`.
+    pub top: SideSpec,
+}
+
+/// A domain side.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum SideSpec {
+    /// The opposite side: the domain repeats.
+    Periodic,
+    /// A no-slip wall at rest.
+    Wall,
+    /// A wall sliding along itself at `speed` m/s (+x for bottom and top, +y for left
+    /// and right).
+    MovingWall {
+        /// Tangential speed, m/s.
+        speed: f64,
+    },
+}
+
+/// The fluid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidSpec {
+    /// Density, kg/m³.
+    pub density: f64,
+    /// Kinematic viscosity, m²/s; or give `reynolds` instead.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub viscosity: Option<f64>,
+    /// Reynolds number on the flow's velocity and length scales, setting the viscosity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reynolds: Option<f64>,
+    /// Relaxation time τ (> ½); with the viscosity and Δx it fixes Δt.
+    pub tau: f64,
+}
+
+/// What drives the flow and how it starts.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlowSpec {
+    /// The velocity scale U, m/s (for the Reynolds number and the Mach check); default:
+    /// the fastest of the walls, the channel's peak and the initial velocity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_scale: Option<f64>,
+    /// The length scale L, m (for the Reynolds number); default: the domain's height.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length_scale: Option<f64>,
+    /// A uniform body force per unit mass on the fluid, m/s².
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_force: Option<[f64; 2]>,
+    /// The body force along x that gives a plane channel between the bottom and top
+    /// walls this peak velocity, m/s (8 ν u_max / H²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub channel_peak_velocity: Option<f64>,
+    /// The initial state; default: at rest.
+    #[serde(default)]
+    pub initial: InitialSpec,
+}
+
+/// How the fluid (and a body filling the domain) starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum InitialSpec {
+    /// At rest.
+    #[default]
+    Rest,
+    /// A uniform velocity, m/s.
+    Uniform {
+        /// Velocity, m/s.
+        velocity: [f64; 2],
+    },
+    /// The Taylor–Green vortex u = U (sin kx cos ky, −cos kx sin ky) of one wavelength
+    /// per side.
+    TaylorGreen {
+        /// U, m/s.
+        amplitude: f64,
+    },
+    /// The plane shear wave of SPEC §6 in a body that fills the domain: its exact
+    /// displacement and velocity at t = 0.
+    ShearWave {
+        /// Displacement amplitude A/ω, as a fraction of the domain's width.
+        displacement_amplitude: f64,
+    },
+}
+
+/// A body's reference shape, m.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// The whole (periodic) domain.
+    WholeDomain,
+    /// An axis-aligned rectangle.
+    Rectangle {
+        /// Centre, m.
+        center: [f64; 2],
+        /// Width and height, m.
+        size: [f64; 2],
+    },
+    /// A disc.
+    Disc {
+        /// Centre, m.
+        center: [f64; 2],
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A seven-pointed star, first tip along +x.
+    Star {
+        /// Centre, m.
+        center: [f64; 2],
+        /// Tip radius, m.
+        tip_radius: f64,
+        /// Valley radius, m.
+        valley_radius: f64,
+    },
+    /// A simple polygon.
+    Polygon {
+        /// Vertices, m, in order.
+        vertices: Vec<[f64; 2]>,
+    },
+}
+
+/// An anchor turning the body's core (SPEC §4): θ(t) = A (1 − cos(2π t / T)) about the
+/// shape's centre.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnchorSpec {
+    /// Pivot radius r_p, m.
+    pub radius: f64,
+    /// A, rad: θ runs from 0 to 2A and back; A > 0 turns counter-clockwise first.
+    pub amplitude: f64,
+    /// T, s.
+    pub period: f64,
+}
+
+/// A soft body.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Reference shape.
+    pub shape: ShapeSpec,
+    /// Shear modulus G, Pa.
+    pub shear_modulus: f64,
+    /// Bulk modulus κ, Pa.
+    pub bulk_modulus: f64,
+    /// Density, kg/m³: must equal the fluid's (no density-ratio model yet); default the
+    /// fluid's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    /// Relaxation time of the body's nodes; default the fluid's (the thesis used τ + ½).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau: Option<f64>,
+    /// Layers of the extrapolation band; default ceil(w) + 3.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band_layers: Option<u8>,
+    /// An anchor at the shape's centre.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anchor: Option<AnchorSpec>,
+}
+
+/// How long to run and how often to write.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Steps.
+    pub steps: u64,
+    /// Write outputs every this many steps (and at the end).
+    #[serde(default = "default_every")]
+    pub every: u64,
+}
+
+fn default_every() -> u64 {
+    500
+}
+
+impl Case {
+    /// Parses a TOML case file's text; unknown keys are refused with their name and line.
+    pub fn from_toml(text: &str) -> Result<Case> {
+        toml::from_str(text).map_err(|e| Error::CaseFile(e.to_string().trim_end().to_string()))
+    }
+
+    /// The simulation of this case, at step 0 (the checks of [`Case::resolve`] first).
+    pub fn simulation(&self) -> Result<crate::Simulation> {
+        crate::Simulation::new(self.resolve()?.config)
+    }
+
+    /// The case as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a case serialises")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_preset_prints_as_toml_that_parses_back_to_it() {
+        for name in PRESETS {
+            let case = preset(name).unwrap();
+            let text = case.to_toml();
+            assert_eq!(Case::from_toml(&text).unwrap(), case, "{name}:\n{text}");
+        }
+    }
+
+    #[test]
+    fn the_presets_have_the_spec_lattice_values() {
+        let sheet = preset("sheet").unwrap().resolve().unwrap();
+        let l = &sheet.lattice;
+        assert_eq!((sheet.config.nx, sheet.config.ny), (300, 100));
+        assert!((l.dt - 0.01).abs() < 1e-15 && (l.viscosity - 1.0 / 6.0).abs() < 1e-14);
+        assert!((l.u_max - 1.0 / 60.0).abs() < 1e-15 && (l.reynolds - 10.0).abs() < 1e-12);
+        assert!((l.shear_modulus.unwrap() - 1e-4).abs() < 1e-16);
+        let cavity = preset("cavity-disc").unwrap().resolve().unwrap();
+        assert!((cavity.lattice.u_max - 1.0 / 12.0).abs() < 1e-15);
+        assert!((cavity.lattice.shear_modulus.unwrap() - 0.1 / 144.0).abs() < 1e-15);
+        assert!(cavity.lattice.warnings()[0].contains("Mach"));
+        let rotor = preset("rotor").unwrap().resolve().unwrap();
+        assert!((rotor.lattice.shear_modulus.unwrap() - 1.0 / 1500.0).abs() < 1e-15);
+        assert_eq!(rotor.config.bodies[0].anchor.unwrap().period, 8000.0);
+    }
+
+    #[test]
+    fn unknown_keys_are_refused_with_their_name_and_line() {
+        let text = preset("sheet")
+            .unwrap()
+            .to_toml()
+            .replace("tau = 1.0", "tau = 1.0\nviscossity = 2.0");
+        let err = Case::from_toml(&text).unwrap_err().to_string();
+        assert!(err.contains("viscossity") && err.contains("line"), "{err}");
+    }
+
+    #[test]
+    fn what_lies_outside_the_checks_is_refused_by_name() {
+        let refused = |edit: &dyn Fn(&mut Case), words: &[&str]| {
+            let mut case = preset("sheet").unwrap();
+            edit(&mut case);
+            let err = case.resolve().unwrap_err().to_string();
+            for w in words {
+                assert!(err.contains(w), "{err:?} lacks {w:?}");
+            }
+        };
+        refused(&|c| c.fluid.tau = 0.5, &["fluid.tau = 0.5"]);
+        refused(
+            &|c| c.domain.dx = 0.007,
+            &["domain.size[0] = 3", "whole number"],
+        );
+        refused(&|c| c.domain.dx = -0.01, &["domain.dx = -0.01"]);
+        // With the viscosity given, a faster flow is a higher lattice Mach number (with
+        // the Reynolds number given, the viscosity and Δt would follow it).
+        refused(
+            &|c| {
+                c.fluid.reynolds = None;
+                c.fluid.viscosity = Some(1.0 / 600.0);
+                c.flow.velocity_scale = Some(0.3);
+            },
+            &["Mach", "0.520", "at most 0.3"],
+        );
+        refused(
+            &|c| c.bodies[0].shear_modulus = 500.0,
+            &["bodies[0].shear_modulus = 500 Pa", "stable up to"],
+        );
+        refused(
+            &|c| c.bodies[0].density = Some(1000.0),
+            &["bodies[0].density = 1000", "fluid.density"],
+        );
+        refused(
+            &|c| c.bodies[0].shear_modulus = f64::NAN,
+            &["bodies[0].shear_modulus = NaN"],
+        );
+        refused(
+            &|c| c.fluid.viscosity = Some(1e-3),
+            &["fluid.viscosity", "fluid.reynolds"],
+        );
+        refused(
+            &|c| {
+                c.bodies[0].shape = ShapeSpec::Rectangle {
+                    center: [0.6, 0.5],
+                    size: [0.02, 0.03],
+                };
+            },
+            &["bodies[0].shape = 2.0 nodes across", "at least 4"],
+        );
+    }
+}

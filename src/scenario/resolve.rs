@@ -1,0 +1,397 @@
+//! A case resolved to lattice units (SPEC §5): the conversion through [`Units`] and the
+//! checks that refuse what the method cannot run.
+
+use super::*;
+
+/// The most steps a case may ask for.
+pub const MAX_STEPS: u64 = 10_000_000_000;
+
+/// The fewest nodes a body may measure across its bounding box.
+pub const MIN_BODY_NODES: f64 = 4.0;
+
+impl ShapeSpec {
+    /// The shape with every length mapped by `length` (metres to nodes, say).
+    fn body_shape(&self, length: impl Fn(f64) -> f64) -> BodyShape {
+        let p = |v: &[f64; 2]| [length(v[0]), length(v[1])];
+        match self {
+            ShapeSpec::WholeDomain => BodyShape::WholeDomain,
+            ShapeSpec::Rectangle { center, size } => BodyShape::Rectangle {
+                center: p(center),
+                width: length(size[0]),
+                height: length(size[1]),
+            },
+            ShapeSpec::Disc { center, radius } => BodyShape::Disc {
+                center: p(center),
+                radius: length(*radius),
+            },
+            ShapeSpec::Star {
+                center,
+                tip_radius,
+                valley_radius,
+            } => BodyShape::Star {
+                center: p(center),
+                tip_radius: length(*tip_radius),
+                valley_radius: length(*valley_radius),
+            },
+            ShapeSpec::Polygon { vertices } => BodyShape::Polygon {
+                vertices: vertices.iter().map(p).collect(),
+            },
+        }
+    }
+}
+
+/// A case resolved to lattice units.
+#[derive(Clone, Debug)]
+pub struct Resolved {
+    /// The simulation's configuration.
+    pub config: Config,
+    /// The scales.
+    pub units: Units,
+    /// The effective lattice values.
+    pub lattice: LatticeValues,
+    /// Steps to run.
+    pub steps: u64,
+    /// Output cadence.
+    pub every: u64,
+}
+
+impl Case {
+    pub(super) fn side(&self, spec: SideSpec, units: &Units) -> Side {
+        match spec {
+            SideSpec::Periodic => Side::Periodic,
+            SideSpec::Wall => Side::Wall,
+            SideSpec::MovingWall { speed } => Side::MovingWall {
+                speed: units.velocity(speed),
+            },
+        }
+    }
+
+    fn nodes(&self, axis: usize) -> Result<usize> {
+        let name = format!("domain.size[{axis}]");
+        let size = positive(&name, self.domain.size[axis])?;
+        let n = size / self.domain.dx;
+        let rounded = n.round();
+        if (n - rounded).abs() > 1e-6 * n || rounded < 1.0 {
+            return Err(Error::out_of_range(
+                name,
+                size,
+                format!(
+                    "must be a whole number of nodes of domain.dx = {}",
+                    self.domain.dx
+                ),
+            ));
+        }
+        Ok(rounded as usize)
+    }
+
+    /// The velocity scale, m/s (see [`FlowSpec::velocity_scale`]).
+    fn velocity_scale(&self, viscosity: Option<f64>) -> f64 {
+        if let Some(u) = self.flow.velocity_scale {
+            return u;
+        }
+        let d = &self.domain;
+        let walls = [d.left, d.right, d.bottom, d.top]
+            .iter()
+            .fold(0.0f64, |m, s| match s {
+                SideSpec::MovingWall { speed } => m.max(speed.abs()),
+                _ => m,
+            });
+        let initial = match self.flow.initial {
+            InitialSpec::Uniform { velocity } => velocity[0].hypot(velocity[1]),
+            InitialSpec::TaylorGreen { amplitude } => amplitude.abs(),
+            _ => 0.0,
+        };
+        let channel = self.flow.channel_peak_velocity.unwrap_or(0.0).abs();
+        let body_force = match (self.flow.body_force, viscosity) {
+            // The peak of the channel flow that force would drive.
+            (Some(f), Some(nu)) if !self.periodic_y() => {
+                f[0].hypot(f[1]) * d.size[1] * d.size[1] / (8.0 * nu)
+            }
+            _ => 0.0,
+        };
+        walls.max(initial).max(channel).max(body_force)
+    }
+
+    fn periodic_y(&self) -> bool {
+        self.domain.bottom == SideSpec::Periodic
+    }
+
+    /// Resolves the case to lattice units with the checks of SPEC §5.
+    pub fn resolve(&self) -> Result<Resolved> {
+        let d = &self.domain;
+        positive("domain.dx", d.dx)?;
+        let (nx, ny) = (self.nodes(0)?, self.nodes(1)?);
+        // Before anything the size of the grid is allocated.
+        if nx
+            .checked_mul(ny)
+            .is_none_or(|n| n > crate::config::MAX_NODES)
+        {
+            return Err(Error::out_of_range(
+                "domain.size / domain.dx",
+                format!("{nx} × {ny} nodes"),
+                format!("at most {} nodes", crate::config::MAX_NODES),
+            ));
+        }
+        let length = self.flow.length_scale.unwrap_or(d.size[1]);
+        positive("flow.length_scale", length)?;
+        let viscosity = match (self.fluid.viscosity, self.fluid.reynolds) {
+            (Some(nu), None) => positive("fluid.viscosity", nu)?,
+            (None, Some(re)) => {
+                positive("fluid.reynolds", re)?;
+                let u = positive(
+                    "flow.velocity_scale (needed by fluid.reynolds)",
+                    self.velocity_scale(None),
+                )?;
+                u * length / re
+            }
+            (Some(_), Some(_)) => {
+                return Err(Error::Conflict {
+                    first: "fluid.viscosity".into(),
+                    second: "fluid.reynolds".into(),
+                    why: "give one: the Reynolds number sets the viscosity".into(),
+                });
+            }
+            (None, None) => {
+                return Err(Error::out_of_range(
+                    "fluid.viscosity",
+                    "missing",
+                    "give fluid.viscosity (m²/s) or fluid.reynolds",
+                ));
+            }
+        };
+        let units = Units::new(d.dx, self.fluid.tau, viscosity, self.fluid.density)?;
+        let u_scale = self.velocity_scale(Some(viscosity));
+        if !u_scale.is_finite() || u_scale < 0.0 {
+            return Err(Error::out_of_range(
+                "flow.velocity_scale",
+                u_scale,
+                "must be finite and ≥ 0",
+            ));
+        }
+
+        let mut config = Config::new(nx, ny, self.fluid.tau);
+        config.boundaries = Boundaries {
+            left: self.side(d.left, &units),
+            right: self.side(d.right, &units),
+            bottom: self.side(d.bottom, &units),
+            top: self.side(d.top, &units),
+        };
+        let mut force = [0.0; 2];
+        if let Some(f) = self.flow.body_force {
+            for (c, v) in f.iter().enumerate() {
+                if !v.is_finite() {
+                    return Err(Error::out_of_range(
+                        format!("flow.body_force[{c}]"),
+                        v,
+                        "must be finite",
+                    ));
+                }
+                force[c] += units.acceleration(*v);
+            }
+        }
+        if let Some(peak) = self.flow.channel_peak_velocity {
+            positive("flow.channel_peak_velocity", peak)?;
+            if self.periodic_y() {
+                return Err(Error::Conflict {
+                    first: "flow.channel_peak_velocity".into(),
+                    second: "domain.bottom = periodic".into(),
+                    why: "a channel needs walls at the bottom and the top".into(),
+                });
+            }
+            force[0] += units.acceleration(8.0 * viscosity * peak / (d.size[1] * d.size[1]));
+        }
+        config.forcing = Forcing::Uniform(force);
+        let node_x = |i: usize| (i as f64 + 0.5) * d.dx;
+        config.initial = match self.flow.initial {
+            InitialSpec::Rest | InitialSpec::ShearWave { .. } => Initial::Uniform {
+                rho: 1.0,
+                u: [0.0, 0.0],
+            },
+            InitialSpec::Uniform { velocity } => Initial::Uniform {
+                rho: 1.0,
+                u: [units.velocity(velocity[0]), units.velocity(velocity[1])],
+            },
+            InitialSpec::TaylorGreen { amplitude } => {
+                let u0 = units.velocity(amplitude);
+                let (kx, ky) = (2.0 * PI / d.size[0], 2.0 * PI / d.size[1]);
+                let at = |n: usize| (node_x(n % nx), (n / nx) as f64 * d.dx + 0.5 * d.dx);
+                Initial::Fields {
+                    rho: vec![1.0; nx * ny],
+                    ux: (0..nx * ny)
+                        .map(|n| {
+                            let (x, y) = at(n);
+                            u0 * (kx * x).sin() * (ky * y).cos()
+                        })
+                        .collect(),
+                    uy: (0..nx * ny)
+                        .map(|n| {
+                            let (x, y) = at(n);
+                            -u0 * (kx * x).cos() * (ky * y).sin()
+                        })
+                        .collect(),
+                }
+            }
+        };
+
+        let mut largest_g: Option<f64> = None;
+        for (k, b) in self.bodies.iter().enumerate() {
+            let name = |f: &str| format!("bodies[{k}].{f}");
+            if let Some(rho) = b.density
+                && rho != self.fluid.density
+            {
+                return Err(Error::out_of_range(
+                    name("density"),
+                    rho,
+                    format!(
+                        "must equal fluid.density = {} (no density-ratio model yet)",
+                        self.fluid.density
+                    ),
+                ));
+            }
+            let g_phys = b.shear_modulus;
+            if !(g_phys.is_finite() && g_phys >= 0.0) {
+                return Err(Error::out_of_range(
+                    name("shear_modulus"),
+                    g_phys,
+                    "must be a finite number ≥ 0",
+                ));
+            }
+            if !(b.bulk_modulus.is_finite() && b.bulk_modulus >= 0.0) {
+                return Err(Error::out_of_range(
+                    name("bulk_modulus"),
+                    b.bulk_modulus,
+                    "must be a finite number ≥ 0",
+                ));
+            }
+            let (g, kappa) = (units.modulus(g_phys), units.modulus(b.bulk_modulus));
+            let tau_s = b.tau.unwrap_or(self.fluid.tau);
+            if g > 0.0 {
+                // κ/G as the user meant it: 0.45 / 0.15 is 3 within rounding.
+                let ratio = (kappa / g * 1e9).round() / 1e9;
+                match largest_accepted_shear_modulus(tau_s, ratio) {
+                    Some(limit) if g <= limit => {}
+                    Some(limit) => {
+                        return Err(Error::out_of_range(
+                            name("shear_modulus"),
+                            format!("{g_phys} Pa (lattice {g:.4e})"),
+                            format!(
+                                "the coupled step is stable up to lattice G = {limit:.4e} at τ = {tau_s} and κ/G = {ratio:.2} \
+                                 (src/solid/stability.rs, half the measured limit): a finer Δx or a smaller τ lowers lattice G"
+                            ),
+                        ));
+                    }
+                    None => {
+                        return Err(Error::out_of_range(
+                            format!("{} / shear_modulus", name("bulk_modulus")),
+                            format!("{ratio} at τ = {tau_s}"),
+                            "the stability envelope was measured for 0 ≤ κ/G ≤ 3 and 0.55 ≤ τ ≤ 1.5 only",
+                        ));
+                    }
+                }
+            }
+            largest_g = Some(largest_g.map_or(g, |m: f64| m.max(g)));
+            if let Some((lo, hi)) = b.shape.body_shape(|v| v).bounding_box() {
+                let thinnest = (hi[0] - lo[0]).min(hi[1] - lo[1]) / d.dx;
+                if thinnest < MIN_BODY_NODES {
+                    return Err(Error::out_of_range(
+                        name("shape"),
+                        format!("{thinnest:.1} nodes across"),
+                        format!(
+                            "a body must be at least {MIN_BODY_NODES} nodes across (its interface is 3 nodes wide): a finer domain.dx"
+                        ),
+                    ));
+                }
+            }
+            let mut body = Body::whole_domain(g, kappa);
+            body.tau = b.tau;
+            body.band_layers = b.band_layers;
+            let p = |v: [f64; 2]| [units.length(v[0]), units.length(v[1])];
+            body.shape = b.shape.body_shape(|v| units.length(v));
+            if let Some(a) = b.anchor {
+                let center = match &b.shape {
+                    ShapeSpec::Rectangle { center, .. }
+                    | ShapeSpec::Disc { center, .. }
+                    | ShapeSpec::Star { center, .. } => p(*center),
+                    _ => {
+                        return Err(Error::out_of_range(
+                            name("anchor"),
+                            "given",
+                            "an anchor needs a shape with a centre (rectangle, disc or star)",
+                        ));
+                    }
+                };
+                body.anchor = Some(Anchor {
+                    center,
+                    radius: units.length(positive(&name("anchor.radius"), a.radius)?),
+                    amplitude: a.amplitude,
+                    period: units.time(positive(&name("anchor.period"), a.period)?),
+                });
+            }
+            if let InitialSpec::ShearWave {
+                displacement_amplitude,
+            } = self.flow.initial
+            {
+                if b.shape != ShapeSpec::WholeDomain {
+                    return Err(Error::Conflict {
+                        first: "flow.initial = shear_wave".into(),
+                        second: name("shape"),
+                        why: "the shear wave lives in a body that fills the domain".into(),
+                    });
+                }
+                let wave = crate::shear_wave::ShearWave {
+                    n: nx,
+                    ny,
+                    tau: self.fluid.tau,
+                    wave_speed: g.sqrt(),
+                    kappa_over_g: if g > 0.0 { kappa / g } else { 0.0 },
+                    displacement_amplitude,
+                    drift: 0.0,
+                    thesis_viscosity: false,
+                };
+                let wave_config = wave.config()?;
+                config.initial = wave_config.initial;
+                body.initial_displacement = wave_config.bodies[0].initial_displacement.clone();
+            }
+            config.bodies.push(body);
+        }
+        if matches!(self.flow.initial, InitialSpec::ShearWave { .. }) && self.bodies.is_empty() {
+            return Err(Error::out_of_range(
+                "flow.initial",
+                "shear_wave",
+                "needs a body filling the domain",
+            ));
+        }
+        let u_max = units.velocity(u_scale);
+        let nu = units.viscosity(viscosity);
+        let lattice = LatticeValues {
+            tau: self.fluid.tau,
+            viscosity: nu,
+            dx: units.dx,
+            dt: units.dt,
+            u_max,
+            mach: u_max / CS2.sqrt(),
+            reynolds: u_max * units.length(length) / nu,
+            shear_modulus: largest_g,
+            shear_wave_speed: largest_g.map(f64::sqrt),
+        };
+        lattice.check()?;
+        if self.run.steps > MAX_STEPS {
+            return Err(Error::out_of_range(
+                "run.steps",
+                self.run.steps,
+                format!("at most {MAX_STEPS} (a year of a small grid on this machine)"),
+            ));
+        }
+        if self.run.every == 0 {
+            return Err(Error::out_of_range("run.every", 0, "must be at least 1"));
+        }
+        config.validate()?;
+        Ok(Resolved {
+            config,
+            units,
+            lattice,
+            steps: self.run.steps,
+            every: self.run.every,
+        })
+    }
+}

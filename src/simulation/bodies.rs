@@ -1,0 +1,151 @@
+//! What a simulation tells of its bodies: their fields, areas, centroids and stress,
+//! and their anchors.
+
+use super::*;
+
+impl Simulation {
+    /// The largest |Hσ| component at the faces of body `k`, if it has a shape.
+    pub fn body_max_stress(&self, k: usize) -> Option<Result<f64>> {
+        match self.solids.get(k)? {
+            Solid::Whole(_) => None,
+            Solid::Windowed(w) => Some(w.max_stress()),
+        }
+    }
+
+    /// Replaces body `k`'s anchor (e.g. to prescribe its angle step by step from
+    /// outside: an anchor whose `amplitude` and `period` give the angle wanted); `None`
+    /// frees the body.
+    pub fn set_anchor(&mut self, k: usize, anchor: Option<crate::solid::Anchor>) -> Result<()> {
+        if let Some(a) = anchor {
+            a.validate(&format!("bodies[{k}].anchor"))?;
+        }
+        match self.solids.get_mut(k) {
+            Some(Solid::Windowed(w)) => {
+                w.set_anchor(anchor);
+                Ok(())
+            }
+            Some(Solid::Whole(_)) => Err(Error::out_of_range(
+                format!("bodies[{k}].anchor"),
+                "given",
+                "a body that fills the domain cannot be anchored",
+            )),
+            None => Err(Error::out_of_range(
+                "body",
+                k,
+                format!("there are {} bodies", self.solids.len()),
+            )),
+        }
+    }
+
+    /// The number of bodies.
+    pub fn body_count(&self) -> usize {
+        self.solids.len()
+    }
+
+    /// The displacement d = x − ξ and level set φ of body `k` on the grid (row-major,
+    /// `j * nx + i`), NaN where the body has no d (beyond its band); `None` for a body
+    /// that fills the domain (see [`Simulation::displacement`]) or does not exist.
+    pub fn body_fields(&self, k: usize) -> Option<BodyFields> {
+        let Solid::Windowed(w) = self.solids.get(k)? else {
+            return None;
+        };
+        let shape = self.lattice.shape();
+        let n = shape.nx * shape.ny;
+        let mut fields = BodyFields {
+            displacement: [vec![f64::NAN; n], vec![f64::NAN; n]],
+            level_set: vec![f64::NAN; n],
+        };
+        let [dx, dy] = &mut fields.displacement;
+        w.write_fields(&self.domain(), [dx, dy], &mut fields.level_set);
+        Some(fields)
+    }
+
+    /// [`Simulation::body_fields`] into the caller's arrays (`nx * ny` each, row-major),
+    /// without allocating: NaN where the body has no d.
+    pub fn copy_body_fields(
+        &self,
+        k: usize,
+        displacement: [&mut [f64]; 2],
+        level_set: &mut [f64],
+    ) -> Result<()> {
+        let n = self.nx() * self.ny();
+        for (name, len) in [
+            ("displacement[0]", displacement[0].len()),
+            ("displacement[1]", displacement[1].len()),
+            ("level_set", level_set.len()),
+        ] {
+            if len != n {
+                return Err(Error::out_of_range(
+                    format!("{name} (length)"),
+                    len,
+                    format!("must be nx × ny = {n}"),
+                ));
+            }
+        }
+        let Some(Solid::Windowed(w)) = self.solids.get(k) else {
+            return Err(Error::out_of_range(
+                "body",
+                k,
+                format!(
+                    "must be one of the {} bodies, with a shape",
+                    self.solids.len()
+                ),
+            ));
+        };
+        let [dx, dy] = displacement;
+        for v in dx
+            .iter_mut()
+            .chain(dy.iter_mut())
+            .chain(level_set.iter_mut())
+        {
+            *v = f64::NAN;
+        }
+        w.write_fields(&self.domain(), [dx, dy], level_set);
+        Ok(())
+    }
+
+    /// The unwrapped positions of the nodes inside body `k` (φ < 0), if it has a shape.
+    pub fn body_solid_positions(&self, k: usize) -> Option<Vec<[f64; 2]>> {
+        match self.solids.get(k)? {
+            Solid::Whole(_) => None,
+            Solid::Windowed(w) => Some(w.solid_positions()),
+        }
+    }
+
+    /// Σ H det(∇ξ) for body `k`: the reference area it came from, if its level set and
+    /// map agree; `None` for a body that fills the domain.
+    pub fn body_reference_area(&self, k: usize) -> Option<f64> {
+        match self.solids.get(k)? {
+            Solid::Whole(_) => None,
+            Solid::Windowed(w) => Some(w.reference_area()),
+        }
+    }
+
+    /// The nodes inside body `k` (φ < 0), if it has a shape.
+    pub fn body_solid_nodes(&self, k: usize) -> Option<usize> {
+        match self.solids.get(k)? {
+            Solid::Whole(_) => None,
+            Solid::Windowed(w) => Some(w.solid_nodes()),
+        }
+    }
+
+    /// The area (Σ H over the nodes) and H-weighted centroid of body `k`, in lattice
+    /// units, the centroid unwrapped across periodic edges; `None` for a body that fills
+    /// the domain or does not exist.
+    pub fn body_area_and_centroid(&self, k: usize) -> Option<(f64, [f64; 2])> {
+        match self.solids.get(k)? {
+            Solid::Whole(_) => None,
+            Solid::Windowed(w) => Some(w.area_and_centroid()),
+        }
+    }
+
+    /// The displacement d = x − ξ of body `k` (x and y components) if it fills the whole
+    /// domain (bodies with a shape keep theirs in a window that follows them).
+    pub fn displacement(&self, k: usize) -> Option<[Grid<'_>; 2]> {
+        let shape = self.lattice.shape();
+        match self.solids.get(k)? {
+            Solid::Whole(s) => Some(s.displacement().map(|data| Grid { data, shape })),
+            Solid::Windowed(_) => None,
+        }
+    }
+}

@@ -1,0 +1,66 @@
+//! The health check a run makes every few steps: what makes a run meaningless, named
+//! with its step, node and value.
+
+use super::*;
+
+impl Simulation {
+    /// Checks the state for what makes a run meaningless (cheap: one pass over the grid
+    /// and the bodies' solid nodes): a non-finite or non-positive density, a non-finite
+    /// velocity, a lattice Mach number above [`crate::units::MAX_MACH`], or J ≤ 0 in a
+    /// body. The error names the step, the node, the quantity and its value.
+    pub fn health(&self) -> Result<()> {
+        let (rho, ux, uy) = (self.rho(), self.ux(), self.uy());
+        let fail = |i: usize, j: usize, quantity: &str, value: f64| Error::Health {
+            step: self.steps,
+            i,
+            j,
+            quantity: quantity.into(),
+            value,
+        };
+        let c_s = lbrmt_kernels::d2q9::CS2.sqrt();
+        // The worst node, not the first in scan order: a blow-up spreads from where it
+        // starts, and the start is what the user needs.
+        let mut lowest = (f64::INFINITY, 0, 0);
+        let mut fastest = (0.0f64, 0, 0);
+        for j in 0..self.ny() {
+            let (r, u, v) = (rho.row(j), ux.row(j), uy.row(j));
+            for i in 0..self.nx() {
+                if !r[i].is_finite() {
+                    return Err(fail(i, j, "density", r[i]));
+                }
+                if !u[i].is_finite() {
+                    return Err(fail(i, j, "velocity x", u[i]));
+                }
+                if !v[i].is_finite() {
+                    return Err(fail(i, j, "velocity y", v[i]));
+                }
+                if r[i] < lowest.0 {
+                    lowest = (r[i], i, j);
+                }
+                let mach = u[i].hypot(v[i]) / c_s;
+                if mach > fastest.0 {
+                    fastest = (mach, i, j);
+                }
+            }
+        }
+        if lowest.0 <= 0.0 {
+            return Err(fail(lowest.1, lowest.2, "density", lowest.0));
+        }
+        if fastest.0 > crate::units::MAX_MACH {
+            return Err(fail(fastest.1, fastest.2, "lattice Mach number", fastest.0));
+        }
+        let domain = self.domain();
+        for (k, solid) in self.solids.iter().enumerate() {
+            let smallest = match solid {
+                Solid::Windowed(w) => w.smallest_det(&domain),
+                Solid::Whole(s) => Some(s.smallest_det()),
+            };
+            if let Some(((i, j), det)) = smallest
+                && (det.is_nan() || det <= 0.0)
+            {
+                return Err(fail(i, j, &format!("bodies[{k}] J = 1/det ∇ξ"), 1.0 / det));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,126 @@
+//! What a window tells of its body: its fields on the grid, its solid nodes, area,
+//! centroid, and the map's determinant.
+
+use super::*;
+
+impl WindowedBody {
+    /// d and φ of the nodes that have d, written at their grid nodes (`j * nx + i`).
+    pub fn write_fields(&self, domain: &Domain, d: [&mut [f64]; 2], phi: &mut [f64]) {
+        let [dx, dy] = d;
+        for k in (0..self.layer.len()).filter(|&k| self.layer[k] != NO_LAYER && self.owned(k)) {
+            let (a, b) = ((k % self.size[0]) as isize, (k / self.size[0]) as isize);
+            if let Some((i, j)) = domain.node(self.origin[0] + a, self.origin[1] + b) {
+                let g = j as usize * domain.shape.nx + i as usize;
+                dx[g] = self.d[0][k];
+                dy[g] = self.d[1][k];
+                phi[g] = self.phi[k];
+            }
+        }
+    }
+
+    /// The lattice indices of the grid nodes inside the body (φ < 0), appended to `out`.
+    pub fn solid_grid_nodes(&self, domain: &Domain, out: &mut Vec<usize>) {
+        let w = self.size[0];
+        for k in (0..self.layer.len()).filter(|&k| self.layer[k] == 0 && self.owned(k)) {
+            let (a, b) = ((k % w) as isize, (k / w) as isize);
+            if let Some((i, j)) = domain.node(self.origin[0] + a, self.origin[1] + b) {
+                out.push(domain.shape.idx(i, j));
+            }
+        }
+    }
+
+    /// The unwrapped positions of the nodes inside the body (φ < 0).
+    pub fn solid_positions(&self) -> Vec<[f64; 2]> {
+        (0..self.layer.len())
+            .filter(|&k| self.layer[k] == 0 && self.owned(k))
+            .map(|k| self.position(k))
+            .collect()
+    }
+
+    /// Σ H det(∇ξ) over the nodes whose centred stencil has d: the body's reference
+    /// area, if the level set and the map agree (∫ det ∇ξ dA over the body is the area
+    /// it came from, whatever the deformation).
+    pub fn reference_area(&self) -> f64 {
+        let [w, h] = self.size;
+        let has = |a: usize, b: usize| self.layer[b * w + a] != NO_LAYER;
+        let mut total = 0.0;
+        for b in 1..h.saturating_sub(1) {
+            for a in 1..w.saturating_sub(1) {
+                let k = b * w + a;
+                let weight = smoothed_heaviside(self.phi[k], self.blur);
+                if weight == 0.0
+                    || !self.owned(k)
+                    || !(has(a - 1, b) && has(a + 1, b) && has(a, b - 1) && has(a, b + 1))
+                {
+                    continue;
+                }
+                total += weight * self.map_determinant(k);
+            }
+        }
+        total
+    }
+
+    /// det ∇ξ = det(I − ∇d) at node `k` by centred differences (its four neighbours must
+    /// have d): 1/J.
+    pub(super) fn map_determinant(&self, k: usize) -> f64 {
+        let w = self.size[0];
+        let grad = |c: usize| {
+            [
+                0.5 * (self.d[c][k + 1] - self.d[c][k - 1]),
+                0.5 * (self.d[c][k + w] - self.d[c][k - w]),
+            ]
+        };
+        let (gx, gy) = (grad(0), grad(1));
+        (1.0 - gx[0]) * (1.0 - gy[1]) - gx[1] * gy[0]
+    }
+
+    /// The solid node (grid i, j) with the smallest det ∇ξ = 1/J, and that value, over
+    /// the nodes whose centred stencil has d; `None` if there is none.
+    pub fn smallest_det(&self, domain: &Domain) -> Option<((usize, usize), f64)> {
+        let [w, h] = self.size;
+        let has = |k: usize| self.layer[k] != NO_LAYER;
+        let mut best: Option<(usize, f64)> = None;
+        for b in 1..h.saturating_sub(1) {
+            for a in 1..w.saturating_sub(1) {
+                let k = b * w + a;
+                if self.layer[k] != 0
+                    || !self.owned(k)
+                    || !(has(k - 1) && has(k + 1) && has(k - w) && has(k + w))
+                {
+                    continue;
+                }
+                let det = self.map_determinant(k);
+                if best.is_none_or(|(_, v)| det < v || det.is_nan()) {
+                    best = Some((k, det));
+                }
+            }
+        }
+        let (k, det) = best?;
+        let (i, j) = domain.node(
+            self.origin[0] + (k % w) as isize,
+            self.origin[1] + (k / w) as isize,
+        )?;
+        Some(((i as usize, j as usize), det))
+    }
+
+    /// Nodes with φ < 0: the body's area to within its perimeter's staircase.
+    pub fn solid_nodes(&self) -> usize {
+        (0..self.layer.len())
+            .filter(|&k| self.layer[k] == 0 && self.owned(k))
+            .count()
+    }
+
+    /// Σ H over the window's nodes (the body's area), and its H-weighted centroid in
+    /// unwrapped coordinates.
+    pub fn area_and_centroid(&self) -> (f64, [f64; 2]) {
+        let (mut area, mut cx, mut cy) = (0.0, 0.0, 0.0);
+        for k in (0..self.phi.len()).filter(|&k| self.owned(k)) {
+            let hk = smoothed_heaviside(self.phi[k], self.blur);
+            let x = self.position(k);
+            area += hk;
+            cx += hk * x[0];
+            cy += hk * x[1];
+        }
+        (area, [cx / area, cy / area])
+    }
+}

@@ -1,0 +1,337 @@
+//! A body with a shape, kept in a dense window that follows it (SPEC §4).
+//!
+//! The window is a box of nodes in unwrapped coordinates: along a periodic axis its
+//! nodes may lie beyond the domain and map to grid nodes modulo its size, so d = x − ξ
+//! stays continuous as the body crosses the edge; along a walled axis it is clipped to
+//! the domain. Work is proportional to the window's area, not the domain's.
+
+// Node loops index several parallel arrays (d, φ, layers, ū) by one node index; zipped
+// iterators over five arrays would hide more than they show.
+#![allow(clippy::needless_range_loop)]
+
+mod checkpoint;
+mod diagnostics;
+mod force;
+mod motion;
+mod scatter;
+mod velocity;
+
+use super::advection::{LAST_ADVECTED_LAYER, LAST_PREDICTED_LAYER, first_stage, second_stage};
+use super::band::{self, NO_LAYER};
+use super::coupling::FILTER;
+use super::faces::{FaceInputs, face_force, face_stress, row_spans};
+use super::rows::{for_rows, with_scratch};
+use super::shape::PreparedShape;
+use super::stencils::{View, stencil_flags};
+use super::{Body, BodyShape};
+use crate::boundary::{Boundaries, Side};
+use crate::error::{Error, Result};
+use crate::lattice::Shape;
+use crate::simulation::phases::{Phase, timed};
+use crate::team::Team;
+use lbrmt_kernels::stress::{BLUR_HALF_WIDTH, Material, smoothed_heaviside};
+
+/// Nodes between the band and the window's edge after the window moves.
+const MARGIN: isize = 4;
+/// The window moves when the band comes within this many nodes of its edge.
+const SHIFT_WITHIN: isize = 2;
+/// The ring of nodes around the window over which the advection velocity is formed.
+const RING: isize = 2;
+/// Along a periodic axis that a body spans, its window holds the whole period plus
+/// this many image nodes on each side, so that every stencil (the widest is the band's
+/// least-squares window) sees periodic neighbours without wrapping indices.
+const SPAN_IMAGES: isize = 8;
+/// Rows beyond those [`WindowedBody::grid_rows`] finds that the next step's force may
+/// reach, to spare: the nodes it looks for are already a step's motion (under a node,
+/// SPEC §5) beyond the blur.
+const MOTION_ROWS: isize = 1;
+
+/// The domain a window lives in.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Domain {
+    pub shape: Shape,
+    pub boundaries: Boundaries,
+}
+
+impl Domain {
+    fn periodic(&self, axis: usize) -> bool {
+        if axis == 0 {
+            self.boundaries.periodic_x()
+        } else {
+            self.boundaries.periodic_y()
+        }
+    }
+
+    fn extent(&self, axis: usize) -> isize {
+        (if axis == 0 {
+            self.shape.nx
+        } else {
+            self.shape.ny
+        }) as isize
+    }
+
+    /// The grid columns of the `n` unwrapped columns from `first` on (`None` beyond a
+    /// wall), found once per pass rather than per node.
+    fn columns(&self, first: isize, n: usize, into: &mut Vec<Option<isize>>) {
+        into.clear();
+        into.extend((0..n).map(|a| self.node(first + a as isize, 0).map(|(i, _)| i)));
+    }
+
+    /// The grid node of unwrapped node `(i, j)`, if it lies in the domain.
+    fn node(&self, i: isize, j: isize) -> Option<(isize, isize)> {
+        let wrap = |v: isize, axis: usize| {
+            let n = self.extent(axis);
+            if self.periodic(axis) {
+                Some(v.rem_euclid(n))
+            } else {
+                (0..n).contains(&v).then_some(v)
+            }
+        };
+        Some((wrap(i, 0)?, wrap(j, 1)?))
+    }
+}
+
+/// φ₀(ξ) at a window's nodes, ξ = x − d; along a spanned axis the shape has no ends, so
+/// ξ is pinned at the shape's centre there.
+#[derive(Clone, Copy)]
+pub(crate) struct LevelSet<'a> {
+    origin: [isize; 2],
+    pinned: [Option<f64>; 2],
+    distance: &'a PreparedShape,
+}
+
+impl LevelSet<'_> {
+    /// φ₀(x − d) at window node (a, b) with displacement `d`.
+    #[inline]
+    pub fn at(&self, a: usize, b: usize, d: [f64; 2]) -> f64 {
+        let x = [
+            (self.origin[0] + a as isize) as f64 + 0.5,
+            (self.origin[1] + b as isize) as f64 + 0.5,
+        ];
+        let xi: [f64; 2] =
+            std::array::from_fn(|axis| self.pinned[axis].unwrap_or(x[axis] - d[axis]));
+        self.distance.signed_distance(xi)
+    }
+}
+
+/// A body's window and fields.
+#[derive(Clone, Debug)]
+pub(crate) struct WindowedBody {
+    index: usize,
+    /// The reference shape, ready for its distance at every node each step.
+    distance: PreparedShape,
+    material: Material,
+    layers: u8,
+    blur: f64,
+    filter: bool,
+    anchor: Option<super::Anchor>,
+    /// The periodic axes the body spans (a slab across a channel): the window covers
+    /// the period and its images, never moves along them, and φ₀ ignores them.
+    span: [bool; 2],
+    /// Along each spanned axis, the shape's centre, where ξ is pinned ([`LevelSet`]).
+    pinned: [Option<f64>; 2],
+    /// Which of the window's edges (left, right, bottom, top) lie on a domain wall.
+    at_wall: [bool; 4],
+    /// Unwrapped index of the window's first node, and the window's size.
+    origin: [isize; 2],
+    size: [usize; 2],
+    d: [Vec<f64>; 2],
+    phi: Vec<f64>,
+    layer: Vec<u8>,
+    /// u^(n−1) at the window and its ring, remembered for the mid-step velocity.
+    previous_u: [Vec<f64>; 2],
+    /// Scratch arrays of a step, kept to spare allocations.
+    work: Work,
+}
+
+/// Scratch arrays of a step: sized to the window on use.
+#[derive(Clone, Debug, Default)]
+struct Work {
+    ring: [Vec<f64>; 2],
+    ubar: [Vec<f64>; 2],
+    r1: [Vec<f64>; 2],
+    star: [Vec<f64>; 2],
+    /// The stencils of the nodes that take the masked path, from the first Heun stage
+    /// for the second.
+    usable: Vec<u16>,
+    force: [Vec<f64>; 2],
+    flags: Vec<u8>,
+    /// Scratch: the grid column of each column of the window or its ring (`None` beyond
+    /// a wall).
+    columns: Vec<Option<isize>>,
+    /// `flags` belong to the current layers: the face pass and the next step's rates
+    /// share one computation.
+    flags_current: bool,
+    /// Per row, the columns from its first node with d to its last.
+    spans: Vec<std::ops::Range<usize>>,
+    /// The band's nodes, layer by layer, and its fits' scratch.
+    band: band::Scratch,
+    /// Where each window row's force goes on the grid ([`WindowedBody::plan_scatter`]).
+    scatter: ScatterPlan,
+}
+
+/// Per window row, its grid row and the runs of its span's nodes that lie on the grid:
+/// (window column, grid column, length), each run one slice operation.
+#[derive(Clone, Debug, Default)]
+struct ScatterPlan {
+    rows: Vec<Option<ScatterRow>>,
+    runs: Vec<(usize, usize, usize)>,
+}
+
+#[derive(Clone, Debug)]
+struct ScatterRow {
+    grid_row: usize,
+    runs: std::ops::Range<usize>,
+    /// The row's span has nodes (with or without runs on the grid).
+    spanned: bool,
+}
+
+/// Takes one window row's force as soon as it is final: its grid row, its runs (window
+/// column, grid column, length) and the row's `[fx, fy]` in window columns.
+pub type RowSink<'a> = &'a (dyn Fn(usize, &[(usize, usize, usize)], [&[f64]; 2]) + Sync);
+
+fn solid_error(index: usize, what: String) -> Error {
+    Error::Solid { body: index, what }
+}
+
+impl WindowedBody {
+    /// The body at t = 0 (ξ = x), its window around its shape and band.
+    pub fn new(index: usize, body: &Body, domain: &Domain, u: [&[f64]; 2]) -> Result<Self> {
+        let (lo, hi) = body.shape.bounding_box().expect("a body with a shape");
+        let layers = body.band_layers.unwrap_or(BLUR_HALF_WIDTH.ceil() as u8 + 3);
+        let pad = isize::from(layers) + MARGIN + 1;
+        let mut origin = [0; 2];
+        let mut end = [0; 2];
+        let mut span = [false; 2];
+        for axis in 0..2 {
+            origin[axis] = lo[axis].floor() as isize - pad;
+            end[axis] = hi[axis].ceil() as isize + pad;
+            let n = domain.extent(axis);
+            if domain.periodic(axis) && hi[axis] - lo[axis] >= n as f64 {
+                if !matches!(body.shape, BodyShape::Rectangle { .. }) {
+                    return Err(solid_error(
+                        index,
+                        format!(
+                            "the body is as wide as the periodic domain ({n} nodes) along axis {axis}; only a rectangle may span a periodic axis"
+                        ),
+                    ));
+                }
+                span[axis] = true;
+                origin[axis] = -SPAN_IMAGES;
+                end[axis] = n + SPAN_IMAGES;
+            } else if domain.periodic(axis) {
+                if end[axis] - origin[axis] > n {
+                    return Err(solid_error(
+                        index,
+                        format!(
+                            "the body and its band ({} nodes) do not fit in the domain ({n} nodes) along axis {axis}",
+                            end[axis] - origin[axis]
+                        ),
+                    ));
+                }
+            } else {
+                if lo[axis] < 0.0 || hi[axis] > n as f64 {
+                    return Err(solid_error(
+                        index,
+                        format!("the body reaches outside the domain [0, {n}] along axis {axis}"),
+                    ));
+                }
+                origin[axis] = origin[axis].max(0);
+                end[axis] = end[axis].min(n);
+            }
+        }
+        let size = [(end[0] - origin[0]) as usize, (end[1] - origin[1]) as usize];
+        let nodes = size[0] * size[1];
+        let mut w = WindowedBody {
+            index,
+            distance: PreparedShape::new(&body.shape).expect("a body with a shape"),
+            material: body.material,
+            layers,
+            blur: BLUR_HALF_WIDTH,
+            filter: body.filter_velocity,
+            anchor: body.anchor,
+            span,
+            pinned: std::array::from_fn(|axis| span[axis].then(|| 0.5 * (lo[axis] + hi[axis]))),
+            at_wall: [false; 4],
+            origin,
+            size,
+            d: [vec![0.0; nodes], vec![0.0; nodes]],
+            phi: vec![f64::INFINITY; nodes],
+            layer: vec![NO_LAYER; nodes],
+            previous_u: [Vec::new(), Vec::new()],
+            work: Work::default(),
+        };
+        w.find_walls(domain);
+        for k in 0..nodes {
+            w.phi[k] = w.level(k);
+            w.layer[k] = if w.phi[k] < 0.0 { 0 } else { NO_LAYER };
+        }
+        w.extrapolate()?;
+        let ring = w.ring_nodes();
+        w.previous_u = [vec![f64::NAN; ring], vec![f64::NAN; ring]];
+        w.remember_velocity(domain, u);
+        Ok(w)
+    }
+
+    /// φ₀(ξ) at node `k`, ξ = x − d; along a spanned axis the shape has no ends, so ξ
+    /// is taken at the shape's centre there.
+    fn level(&self, k: usize) -> f64 {
+        self.level_at(k % self.size[0], k / self.size[0], k)
+    }
+
+    /// [`Self::level`] at node `k` = (a, b), its coordinates known.
+    #[inline]
+    fn level_at(&self, a: usize, b: usize, k: usize) -> f64 {
+        self.level_set().at(a, b, [self.d[0][k], self.d[1][k]])
+    }
+
+    /// φ₀(x − d) as a function of a node and its d, apart from the window's arrays (so
+    /// that a pass writing d can relabel as it goes).
+    fn level_set(&self) -> LevelSet<'_> {
+        LevelSet {
+            origin: self.origin,
+            pinned: self.pinned,
+            distance: &self.distance,
+        }
+    }
+
+    /// Whether node `k` is the body's own, not the image of one across a spanned axis.
+    fn owned(&self, k: usize) -> bool {
+        let ab = [k % self.size[0], k / self.size[0]];
+        (0..2).all(|axis| {
+            !self.span[axis]
+                || (SPAN_IMAGES as usize..self.size[axis] - SPAN_IMAGES as usize)
+                    .contains(&ab[axis])
+        })
+    }
+
+    fn position(&self, k: usize) -> [f64; 2] {
+        let (a, b) = (k % self.size[0], k / self.size[0]);
+        [
+            (self.origin[0] + a as isize) as f64 + 0.5,
+            (self.origin[1] + b as isize) as f64 + 0.5,
+        ]
+    }
+
+    fn ring_size(&self) -> [usize; 2] {
+        [
+            self.size[0] + 2 * RING as usize,
+            self.size[1] + 2 * RING as usize,
+        ]
+    }
+
+    fn ring_nodes(&self) -> usize {
+        let s = self.ring_size();
+        s[0] * s[1]
+    }
+
+    /// Whether the body has an anchor (whose pull reads the fluid's density).
+    pub fn is_anchored(&self) -> bool {
+        self.anchor.is_some()
+    }
+
+    /// Replaces the anchor.
+    pub fn set_anchor(&mut self, anchor: Option<super::Anchor>) {
+        self.anchor = anchor;
+    }
+}
