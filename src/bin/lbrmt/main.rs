@@ -58,12 +58,12 @@ enum Command {
         #[arg(long)]
         fsi: bool,
     },
-    /// Convergence studies against exact solutions (SPEC §6).
+    /// Convergence studies against exact solutions (docs/validation.md).
     Convergence {
         #[command(subcommand)]
         study: Study,
     },
-    /// Measure the stability envelope of the coupled step (the sweep of SPEC §7).
+    /// Measure the stability envelope of the coupled step (docs/method.md, "Units").
     Stability,
     /// Run a case: a preset (see `lbrmt cases`) or a TOML case file.
     Run {
