@@ -118,13 +118,18 @@ impl ShearWave {
         sim.run(steps);
         let (_, _, _, a) = self.constants();
         let t = steps as f64;
-        let [dx, dy] = sim.displacement(0).expect("the wave's body");
+        let body = sim.body_fields(0).ok_or_else(|| Error::Solid {
+            body: 0,
+            what: "the wave's body is missing".into(),
+        })?;
+        let [dx, dy] = &body.displacement;
         let uy = sim.uy();
         let (mut e_xi, mut e_v) = (0.0, 0.0);
         for j in 0..self.ny {
             for i in 0..self.n {
                 let (ex, ey, ev) = self.exact(i as f64 + 0.5, t);
-                e_xi += (dx.at(i, j) - ex).abs() + (dy.at(i, j) - ey).abs();
+                let k = j * self.n + i;
+                e_xi += (dx[k] - ex).abs() + (dy[k] - ey).abs();
                 e_v += (uy.at(i, j) - ev).abs();
             }
         }

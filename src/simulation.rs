@@ -4,7 +4,7 @@ use crate::boundary::{Boundaries, fill_ghosts, fill_ghosts_but_periodic_x, fold_
 use crate::config::{Config, Forcing, Initial, check_forcing, check_kernel, check_labels};
 use crate::error::{Error, Result};
 use crate::lattice::{Field, Lattice, Shape};
-use crate::solid::{Domain, Solid, SolidState, WindowedBody};
+use crate::solid::{Domain, WindowedBody};
 use crate::step::{
     Coefficients, InPlaceStep, fused_step, in_place_step, initialise, reference_step,
 };
@@ -90,7 +90,7 @@ fn node_runs(nodes: &[usize]) -> Runs {
 /// Gives the grid nodes inside each windowed body with a label of its own
 /// (`solid_labels`) that label, after giving those of last step (`labelled`) theirs back.
 fn relabel(
-    solids: &[Solid],
+    solids: &[WindowedBody],
     solid_labels: &[Option<u8>],
     labelled: &mut Vec<(usize, u8)>,
     labels: &mut [u8],
@@ -105,7 +105,8 @@ fn relabel(
     labelled.clear();
     let mut inside = Vec::new();
     for (solid, label) in solids.iter().zip(solid_labels) {
-        if let (Solid::Windowed(w), Some(label)) = (solid, label) {
+        if let Some(label) = label {
+            let w = solid;
             inside.clear();
             w.solid_grid_nodes(domain, &mut inside);
             for &g in &inside {
@@ -125,7 +126,7 @@ pub struct Simulation {
     requested: Option<Variant>,
     tiling: Tiling,
     workers: std::sync::Arc<Workers>,
-    solids: Vec<Solid>,
+    solids: Vec<WindowedBody>,
     /// The driving force density, applied where there is no solid.
     driving: [f64; 2],
     /// The runs of grid nodes whose force the bodies set last step (everywhere else it
@@ -168,17 +169,12 @@ impl Simulation {
             if let Some(tau) = body.tau {
                 omega.push(1.0 / tau);
                 let label = (omega.len() - 1) as u8;
-                if body.shape == crate::solid::BodyShape::WholeDomain {
-                    // Every node relaxes with the solid's τ.
-                    labels = vec![label; config.nx * config.ny];
-                } else {
-                    // The nodes inside the body (φ < 0) do, relabelled every step.
-                    if let Some(last) = solid_labels.last_mut() {
-                        *last = Some(label);
-                    }
-                    if labels.is_empty() {
-                        labels = vec![0; config.nx * config.ny];
-                    }
+                // The nodes inside the body (φ < 0) do, relabelled every step.
+                if let Some(last) = solid_labels.last_mut() {
+                    *last = Some(label);
+                }
+                if labels.is_empty() {
+                    labels = vec![0; config.nx * config.ny];
                 }
             }
         }
@@ -219,12 +215,7 @@ impl Simulation {
             let (u, _) = sim.lattice.velocity_and_force_mut();
             let mut solids = Vec::with_capacity(config.bodies.len());
             for (k, b) in config.bodies.iter().enumerate() {
-                solids.push(match b.shape {
-                    crate::solid::BodyShape::WholeDomain => {
-                        Solid::Whole(Box::new(SolidState::new(b, shape, u)))
-                    }
-                    _ => Solid::Windowed(Box::new(WindowedBody::new(k, b, &domain, u)?)),
-                });
+                solids.push(WindowedBody::new(k, b, &domain, u)?);
             }
             sim.solids = solids;
             sim.relabel_solid_nodes();
@@ -388,11 +379,8 @@ impl Simulation {
         }
         let domain = self.domain();
         let (u, _) = self.lattice.velocity_and_force_mut();
-        for solid in &mut self.solids {
-            match solid {
-                Solid::Whole(s) => s.advect(u, &self.boundaries),
-                Solid::Windowed(w) => w.advect(&domain, u, team)?,
-            }
+        for w in &mut self.solids {
+            w.advect(&domain, u, team)?;
         }
         self.relabel_solid_nodes();
         self.solid_force(team)
@@ -423,17 +411,14 @@ impl Simulation {
         let time = (self.steps + 1) as f64;
         let (rho, [fx, fy]) = self.lattice.density_and_force_mut();
         let mut forced = reset_force(self.forced.take(), [&mut *fx, &mut *fy], &domain, driving);
-        for solid in &mut self.solids {
-            match solid {
-                Solid::Whole(s) => s.force(fx, fy),
-                Solid::Windowed(w) => w.add_force(
-                    &domain,
-                    [&mut *fx, &mut *fy],
-                    (driving, rho, time),
-                    team,
-                    &mut forced,
-                )?,
-            }
+        for w in &mut self.solids {
+            w.add_force(
+                &domain,
+                [&mut *fx, &mut *fy],
+                (driving, rho, time),
+                team,
+                &mut forced,
+            )?;
         }
         self.forced = Some(forced);
         Ok(())

@@ -90,13 +90,10 @@ impl Fields {
         let mut body_reference_maps = Vec::new();
         let x = |k: usize, c: usize| (if c == 0 { k % nx } else { k / nx }) as f64 + 0.5;
         for b in 0..sim.body_count() {
-            let (phi, d): (Vec<f64>, [Vec<f64>; 2]) = match sim.body_fields(b) {
-                Some(f) => (f.level_set, f.displacement),
-                None => match sim.displacement(b) {
-                    Some([dx, dy]) => (vec![-f64::INFINITY; n], [dx.to_vec(), dy.to_vec()]),
-                    None => continue,
-                },
+            let Some(fields) = sim.body_fields(b) else {
+                continue;
             };
+            let (phi, d) = (fields.level_set, fields.displacement);
             let xi: [Vec<f64>; 2] = std::array::from_fn(|c| {
                 (0..n).map(|k| units.length_si(x(k, c) - d[c][k])).collect()
             });

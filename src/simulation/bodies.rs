@@ -4,12 +4,9 @@
 use super::*;
 
 impl Simulation {
-    /// The largest |Hσ| component at the faces of body `k`, if it has a shape.
+    /// The largest |Hσ| component at the faces of body `k`, if it exists.
     pub fn body_max_stress(&self, k: usize) -> Option<Result<f64>> {
-        match self.solids.get(k)? {
-            Solid::Whole(_) => None,
-            Solid::Windowed(w) => Some(w.max_stress()),
-        }
+        Some(self.solids.get(k)?.max_stress())
     }
 
     /// Replaces body `k`'s anchor (e.g. to prescribe its angle step by step from
@@ -20,15 +17,15 @@ impl Simulation {
             a.validate(&format!("bodies[{k}].anchor"))?;
         }
         match self.solids.get_mut(k) {
-            Some(Solid::Windowed(w)) => {
-                w.set_anchor(anchor);
-                Ok(())
-            }
-            Some(Solid::Whole(_)) => Err(Error::out_of_range(
+            Some(w) if w.fills_domain() && anchor.is_some() => Err(Error::out_of_range(
                 format!("bodies[{k}].anchor"),
                 "given",
                 "a body that fills the domain cannot be anchored",
             )),
+            Some(w) => {
+                w.set_anchor(anchor);
+                Ok(())
+            }
             None => Err(Error::out_of_range(
                 "body",
                 k,
@@ -44,11 +41,9 @@ impl Simulation {
 
     /// The displacement d = x − ξ and level set φ of body `k` on the grid (row-major,
     /// `j * nx + i`), NaN where the body has no d (beyond its band); `None` for a body
-    /// that fills the domain (see [`Simulation::displacement`]) or does not exist.
+    /// that does not exist.
     pub fn body_fields(&self, k: usize) -> Option<BodyFields> {
-        let Solid::Windowed(w) = self.solids.get(k)? else {
-            return None;
-        };
+        let w = self.solids.get(k)?;
         let shape = self.lattice.shape();
         let n = shape.nx * shape.ny;
         let mut fields = BodyFields {
@@ -82,14 +77,11 @@ impl Simulation {
                 ));
             }
         }
-        let Some(Solid::Windowed(w)) = self.solids.get(k) else {
+        let Some(w) = self.solids.get(k) else {
             return Err(Error::out_of_range(
                 "body",
                 k,
-                format!(
-                    "must be one of the {} bodies, with a shape",
-                    self.solids.len()
-                ),
+                format!("must be one of the {} bodies", self.solids.len()),
             ));
         };
         let [dx, dy] = displacement;
@@ -104,48 +96,26 @@ impl Simulation {
         Ok(())
     }
 
-    /// The unwrapped positions of the nodes inside body `k` (φ < 0), if it has a shape.
+    /// The unwrapped positions of the nodes inside body `k` (φ < 0).
     pub fn body_solid_positions(&self, k: usize) -> Option<Vec<[f64; 2]>> {
-        match self.solids.get(k)? {
-            Solid::Whole(_) => None,
-            Solid::Windowed(w) => Some(w.solid_positions()),
-        }
+        Some(self.solids.get(k)?.solid_positions())
     }
 
     /// Σ H det(∇ξ) for body `k`: the reference area it came from, if its level set and
-    /// map agree; `None` for a body that fills the domain.
+    /// map agree.
     pub fn body_reference_area(&self, k: usize) -> Option<f64> {
-        match self.solids.get(k)? {
-            Solid::Whole(_) => None,
-            Solid::Windowed(w) => Some(w.reference_area()),
-        }
+        Some(self.solids.get(k)?.reference_area())
     }
 
-    /// The nodes inside body `k` (φ < 0), if it has a shape.
+    /// The nodes inside body `k` (φ < 0).
     pub fn body_solid_nodes(&self, k: usize) -> Option<usize> {
-        match self.solids.get(k)? {
-            Solid::Whole(_) => None,
-            Solid::Windowed(w) => Some(w.solid_nodes()),
-        }
+        Some(self.solids.get(k)?.solid_nodes())
     }
 
     /// The area (Σ H over the nodes) and H-weighted centroid of body `k`, in lattice
-    /// units, the centroid unwrapped across periodic edges; `None` for a body that fills
-    /// the domain or does not exist.
+    /// units, the centroid unwrapped across periodic edges; `None` for a body that does
+    /// not exist.
     pub fn body_area_and_centroid(&self, k: usize) -> Option<(f64, [f64; 2])> {
-        match self.solids.get(k)? {
-            Solid::Whole(_) => None,
-            Solid::Windowed(w) => Some(w.area_and_centroid()),
-        }
-    }
-
-    /// The displacement d = x − ξ of body `k` (x and y components) if it fills the whole
-    /// domain (bodies with a shape keep theirs in a window that follows them).
-    pub fn displacement(&self, k: usize) -> Option<[Grid<'_>; 2]> {
-        let shape = self.lattice.shape();
-        match self.solids.get(k)? {
-            Solid::Whole(s) => Some(s.displacement().map(|data| Grid { data, shape })),
-            Solid::Windowed(_) => None,
-        }
+        Some(self.solids.get(k)?.area_and_centroid())
     }
 }

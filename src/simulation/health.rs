@@ -50,12 +50,8 @@ impl Simulation {
             return Err(fail(fastest.1, fastest.2, "lattice Mach number", fastest.0));
         }
         let domain = self.domain();
-        for (k, solid) in self.solids.iter().enumerate() {
-            let smallest = match solid {
-                Solid::Windowed(w) => w.smallest_det(&domain),
-                Solid::Whole(s) => Some(s.smallest_det()),
-            };
-            if let Some(((i, j), det)) = smallest
+        for (k, w) in self.solids.iter().enumerate() {
+            if let Some(((i, j), det)) = w.smallest_det(&domain)
                 && (det.is_nan() || det <= 0.0)
             {
                 return Err(fail(i, j, &format!("bodies[{k}] J = 1/det ∇ξ"), 1.0 / det));

@@ -20,7 +20,6 @@ use super::{Runs, Simulation, relabel, reset_force};
 use crate::boundary::{fill_ghosts_but_periodic_x, fold_after_stream};
 use crate::error::Result;
 use crate::lattice::HALO;
-use crate::solid::Solid;
 use crate::step::{InPlacePlan, InPlaceStep, RowForce};
 use crate::team::{Join, Team};
 use crate::tiles::{TileRows, Tiling, field_rows};
@@ -34,11 +33,7 @@ impl Simulation {
     /// window and has no anchor (whose pull would read the density mid-step). (A lone
     /// thread has nothing to overlap, and takes the plain sequence.)
     pub(super) fn can_overlap(&self) -> bool {
-        !self.solids.is_empty()
-            && self
-                .solids
-                .iter()
-                .all(|s| matches!(s, Solid::Windowed(w) if !w.is_anchored()))
+        !self.solids.is_empty() && self.solids.iter().all(|w| !w.is_anchored())
     }
 
     /// The solid step and then one in-place half step of kind `kind`, with the rows away
@@ -61,11 +56,9 @@ impl Simulation {
         let mut busy = vec![false; shape.ny];
         {
             let (u, _) = self.lattice.velocity_and_force_mut();
-            for solid in &mut self.solids {
-                if let Solid::Windowed(w) = solid {
-                    w.gather_velocity(&domain, u, team);
-                    w.grid_rows(&domain, &mut busy);
-                }
+            for w in &mut self.solids {
+                w.gather_velocity(&domain, u, team);
+                w.grid_rows(&domain, &mut busy);
             }
         }
         if self.solid_labels.iter().any(Option::is_some) {
@@ -104,11 +97,7 @@ impl Simulation {
         let busy_rows: Vec<usize> = (0..shape.ny).filter(|&j| busy[j]).collect();
         let next_busy = AtomicUsize::new(0);
         let coefficients = &self.coefficients;
-        let windowed = self
-            .solids
-            .iter()
-            .filter(|s| matches!(s, Solid::Windowed(_)))
-            .count();
+        let windowed = self.solids.len();
         // A busy row may go ahead once its force is final: with one body, as soon as the
         // face pass has finished its row; with several (whose forces add up in a row) or
         // with solid labels (which change after the solid step), only after the step.
@@ -194,12 +183,10 @@ impl Simulation {
                 if force_rows.set(rows.collect()).is_err() {
                     unreachable!("the force is cut once");
                 }
-                for solid in solids.iter_mut() {
-                    if let Solid::Windowed(w) = solid {
-                        w.move_body(&domain, team)?;
-                        w.window_force(&domain, (driving, None, time), team, Some(&sink))?;
-                        w.forced_nodes(&domain, &mut forced, &busy)?;
-                    }
+                for w in solids.iter_mut() {
+                    w.move_body(&domain, team)?;
+                    w.window_force(&domain, (driving, None, time), team, Some(&sink))?;
+                    w.forced_nodes(&domain, &mut forced, &busy)?;
                 }
                 Ok(forced)
             })

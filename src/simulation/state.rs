@@ -43,10 +43,7 @@ impl Simulation {
         self.lattice.save(e);
         e.usize(self.solids.len());
         for solid in &self.solids {
-            match solid {
-                Solid::Whole(s) => s.save(e),
-                Solid::Windowed(w) => w.save(e),
-            }
+            solid.save(e);
         }
     }
 
@@ -77,10 +74,7 @@ impl Simulation {
         }
         let domain = self.domain();
         for solid in &mut self.solids {
-            match solid {
-                Solid::Whole(s) => s.load(d)?,
-                Solid::Windowed(w) => w.load(&domain, d)?,
-            }
+            solid.load(&domain, d)?;
         }
         self.steps = steps;
         self.driving = driving;

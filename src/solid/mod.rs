@@ -1,13 +1,13 @@
 //! Soft solids by the reference map technique (SPEC §4).
 //!
 //! A body's state is its displacement d = x − ξ, advected with the fluid; its stress
-//! enters the fluid as the force density ∇·σ. A body that fills the whole periodic domain
-//! (the shear wave of SPEC §6) needs no level set, band or window; a body with a shape
-//! lives in a window that follows it (`window.rs`), with its level set and band.
+//! enters the fluid as the force density ∇·σ. Every body lives in a window that follows
+//! it (`window/`), with its level set and band; a body that fills the whole periodic
+//! domain (the shear wave of SPEC §6) is a window spanning both periodic axes, all of it
+//! solid, with no band.
 
 mod advection;
 pub(crate) mod band;
-mod coupling;
 mod faces;
 mod reinit;
 mod rows;
@@ -15,18 +15,8 @@ mod shape;
 mod stencils;
 mod window;
 
-pub(crate) use coupling::SolidState;
-pub(crate) use window::{Domain, WindowedBody};
-
-/// A body's state during a run.
-#[derive(Clone, Debug)]
-pub(crate) enum Solid {
-    /// A body that fills the whole periodic domain.
-    Whole(Box<SolidState>),
-    /// A body with a shape, in a window that follows it.
-    Windowed(Box<WindowedBody>),
-}
 pub use shape::{BodyShape, STAR_POINTS};
+pub(crate) use window::{Domain, WindowedBody};
 
 use crate::boundary::Boundaries;
 use crate::config::check_tau;

@@ -158,7 +158,10 @@ mod tests {
     #[test]
     fn setting_a_driving_force_keeps_the_solid_force() {
         // The whole-domain body leaves no fluid for a driving force to act on; setting one
-        // must neither switch to a uniform-force kernel nor drop the solid's stress.
+        // must neither switch to a uniform-force kernel nor drop the solid's stress. The
+        // driving force is put on the grid and taken off again where H = 1, so the two
+        // runs agree to the populations' round-off (their ulp is ~1e-17), not bit for
+        // bit; left on, the force would have added n F = 1e-3 to the velocity.
         let wave = ShearWave::preset(64, 0.0);
         let mut a = lbrmt::Simulation::new(wave.config().unwrap()).unwrap();
         let mut b = lbrmt::Simulation::new(wave.config().unwrap()).unwrap();
@@ -170,7 +173,13 @@ mod tests {
         );
         a.run(100);
         b.run(100);
-        assert_eq!(a.uy().to_vec(), b.uy().to_vec());
+        let (ua, ub) = (a.uy().to_vec(), b.uy().to_vec());
+        let scale = ua.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = ua
+            .iter()
+            .zip(&ub)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(scale > 1e-7 && worst <= 1e-14, "{worst:e} of {scale:e}");
     }
 
     #[test]

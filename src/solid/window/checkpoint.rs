@@ -27,7 +27,7 @@ impl WindowedBody {
             size[axis] = d.usize("a window's size")?;
             let n = domain.extent(axis);
             let fits = if self.span[axis] {
-                origin[axis] == -SPAN_IMAGES && size[axis] as isize == n + 2 * SPAN_IMAGES
+                origin[axis] == -self.images && size[axis] as isize == n + 2 * self.images
             } else if domain.periodic(axis) {
                 size[axis] as isize <= n
             } else {

@@ -172,7 +172,7 @@ impl WindowedBody {
 
     /// What the face pass needs besides the window's d, with the rows' `spans`.
     pub(super) fn face_inputs<'a>(&'a self, spans: &'a [std::ops::Range<usize>]) -> FaceInputs<'a> {
-        let images = SPAN_IMAGES as usize;
+        let images = self.images as usize;
         FaceInputs {
             phi: &self.phi,
             blur: self.blur,

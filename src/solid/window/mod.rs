@@ -18,7 +18,6 @@ mod velocity;
 
 use super::advection::{LAST_ADVECTED_LAYER, LAST_PREDICTED_LAYER, first_stage, second_stage};
 use super::band::{self, NO_LAYER};
-use super::coupling::FILTER;
 use super::faces::{FaceInputs, face_force, face_stress, row_spans};
 use super::rows::{for_rows, with_scratch};
 use super::shape::PreparedShape;
@@ -41,6 +40,21 @@ const RING: isize = 2;
 /// this many image nodes on each side, so that every stencil (the widest is the band's
 /// least-squares window) sees periodic neighbours without wrapping indices.
 const SPAN_IMAGES: isize = 8;
+/// The images of a body that fills the domain: it has no band, so only the advection's
+/// stencils reach into them (two nodes, from the nodes two into the images whose
+/// predicted d the second Heun stage reads).
+const WHOLE_DOMAIN_IMAGES: isize = 4;
+/// The 5-point filter of the advection velocity, (−1, 4, 10, 4, −1)/16: it removes the
+/// grid-scale (k = π) mode that LB streaming flips every step and changes smooth fields
+/// only at O(Δx⁴). Without it the elastic force feeds that mode and the solid blows up.
+pub(crate) const FILTER: [f64; 5] = [
+    -1.0 / 16.0,
+    4.0 / 16.0,
+    10.0 / 16.0,
+    4.0 / 16.0,
+    -1.0 / 16.0,
+];
+
 /// Rows beyond those [`WindowedBody::grid_rows`] finds that the next step's force may
 /// reach, to spare: the nodes it looks for are already a step's motion (under a node,
 /// SPEC §5) beyond the blur.
@@ -128,6 +142,8 @@ pub(crate) struct WindowedBody {
     /// The periodic axes the body spans (a slab across a channel): the window covers
     /// the period and its images, never moves along them, and φ₀ ignores them.
     span: [bool; 2],
+    /// Image nodes on each side of a spanned axis.
+    images: isize,
     /// Along each spanned axis, the shape's centre, where ξ is pinned ([`LevelSet`]).
     pinned: [Option<f64>; 2],
     /// Which of the window's edges (left, right, bottom, top) lie on a domain wall.
@@ -197,7 +213,28 @@ fn solid_error(index: usize, what: String) -> Error {
 impl WindowedBody {
     /// The body at t = 0 (ξ = x), its window around its shape and band.
     pub fn new(index: usize, body: &Body, domain: &Domain, u: [&[f64]; 2]) -> Result<Self> {
-        let (lo, hi) = body.shape.bounding_box().expect("a body with a shape");
+        let shape = match body.shape {
+            // A rectangle larger than the domain both ways spans both periodic axes, and
+            // with ξ pinned at its centre along them its φ₀ is −(nx + ny) at every node:
+            // all solid, H = 1, no band.
+            BodyShape::WholeDomain => {
+                let [nx, ny] = [domain.extent(0), domain.extent(1)].map(|n| n as f64);
+                BodyShape::Rectangle {
+                    center: [nx / 2.0, ny / 2.0],
+                    width: 2.0 * (nx + ny),
+                    height: 2.0 * (nx + ny),
+                }
+            }
+            ref shape => shape.clone(),
+        };
+        let images = if body.shape == BodyShape::WholeDomain {
+            WHOLE_DOMAIN_IMAGES
+        } else {
+            SPAN_IMAGES
+        };
+        let (lo, hi) = shape
+            .bounding_box()
+            .ok_or_else(|| solid_error(index, "the body has no extent".into()))?;
         let layers = body.band_layers.unwrap_or(BLUR_HALF_WIDTH.ceil() as u8 + 3);
         let pad = isize::from(layers) + MARGIN + 1;
         let mut origin = [0; 2];
@@ -208,7 +245,7 @@ impl WindowedBody {
             end[axis] = hi[axis].ceil() as isize + pad;
             let n = domain.extent(axis);
             if domain.periodic(axis) && hi[axis] - lo[axis] >= n as f64 {
-                if !matches!(body.shape, BodyShape::Rectangle { .. }) {
+                if !matches!(shape, BodyShape::Rectangle { .. }) {
                     return Err(solid_error(
                         index,
                         format!(
@@ -217,8 +254,8 @@ impl WindowedBody {
                     ));
                 }
                 span[axis] = true;
-                origin[axis] = -SPAN_IMAGES;
-                end[axis] = n + SPAN_IMAGES;
+                origin[axis] = -images;
+                end[axis] = n + images;
             } else if domain.periodic(axis) {
                 if end[axis] - origin[axis] > n {
                     return Err(solid_error(
@@ -244,13 +281,15 @@ impl WindowedBody {
         let nodes = size[0] * size[1];
         let mut w = WindowedBody {
             index,
-            distance: PreparedShape::new(&body.shape).expect("a body with a shape"),
+            distance: PreparedShape::new(&shape)
+                .ok_or_else(|| solid_error(index, "the body has no shape".into()))?,
             material: body.material,
             layers,
             blur: BLUR_HALF_WIDTH,
             filter: body.filter_velocity,
             anchor: body.anchor,
             span,
+            images,
             pinned: std::array::from_fn(|axis| span[axis].then(|| 0.5 * (lo[axis] + hi[axis]))),
             at_wall: [false; 4],
             origin,
@@ -262,6 +301,19 @@ impl WindowedBody {
             work: Work::default(),
         };
         w.find_walls(domain);
+        if let Some(init) = &body.initial_displacement {
+            // Row-major on the grid (validated to nx × ny values); images take their
+            // period's value.
+            let nx = domain.shape.nx;
+            for k in 0..nodes {
+                let x = w.position(k);
+                if let Some((i, j)) = domain.node(x[0].floor() as isize, x[1].floor() as isize) {
+                    let g = j as usize * nx + i as usize;
+                    w.d[0][k] = init[0][g];
+                    w.d[1][k] = init[1][g];
+                }
+            }
+        }
         for k in 0..nodes {
             w.phi[k] = w.level(k);
             w.layer[k] = if w.phi[k] < 0.0 { 0 } else { NO_LAYER };
@@ -300,7 +352,7 @@ impl WindowedBody {
         let ab = [k % self.size[0], k / self.size[0]];
         (0..2).all(|axis| {
             !self.span[axis]
-                || (SPAN_IMAGES as usize..self.size[axis] - SPAN_IMAGES as usize)
+                || (self.images as usize..self.size[axis] - self.images as usize)
                     .contains(&ab[axis])
         })
     }
@@ -323,6 +375,11 @@ impl WindowedBody {
     fn ring_nodes(&self) -> usize {
         let s = self.ring_size();
         s[0] * s[1]
+    }
+
+    /// Whether the body fills the whole periodic domain (its window spans both axes).
+    pub fn fills_domain(&self) -> bool {
+        self.span == [true, true]
     }
 
     /// Whether the body has an anchor (whose pull reads the fluid's density).

@@ -8,7 +8,7 @@ impl WindowedBody {
     pub(super) fn refresh_images(&mut self) {
         self.work.flags_current = false;
         let [w, h] = self.size;
-        let images = SPAN_IMAGES as usize;
+        let images = self.images as usize;
         for axis in 0..2 {
             if !self.span[axis] {
                 continue;

@@ -10,7 +10,7 @@ impl WindowedBody {
         let w = self.size[0];
         let owned = |axis: usize| {
             if self.span[axis] {
-                SPAN_IMAGES as usize..self.size[axis] - SPAN_IMAGES as usize
+                self.images as usize..self.size[axis] - self.images as usize
             } else {
                 0..self.size[axis]
             }

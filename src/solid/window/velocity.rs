@@ -205,3 +205,104 @@ impl WindowedBody {
         work.ring = ub;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The filtered advection velocity ū of a disc's window in an `n` grid with
+    /// `boundaries`, the grid's velocity being `u(x, y)` at both of the last two steps;
+    /// returned with each window node's position.
+    fn filtered(
+        boundaries: Boundaries,
+        n: [usize; 2],
+        center: [f64; 2],
+        u: impl Fn(f64, f64) -> [f64; 2],
+    ) -> Vec<([f64; 2], [f64; 2])> {
+        let shape = Shape::new(n[0], n[1]);
+        let domain = Domain { shape, boundaries };
+        let mut field = [vec![0.0; shape.len()], vec![0.0; shape.len()]];
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                let v = u(i as f64 + 0.5, j as f64 + 0.5);
+                let g = shape.idx(i as isize, j as isize);
+                field[0][g] = v[0];
+                field[1][g] = v[1];
+            }
+        }
+        let mut body = Body::whole_domain(1e-3, 0.0);
+        body.shape = BodyShape::Disc {
+            center,
+            radius: 3.0,
+        };
+        let grid = [field[0].as_slice(), field[1].as_slice()];
+        let mut w = WindowedBody::new(0, &body, &domain, grid).unwrap();
+        let team = Team::new(1);
+        w.gather_velocity(&domain, grid, &team);
+        w.filter_velocity(&domain, &team);
+        (0..w.size[0] * w.size[1])
+            .map(|k| (w.position(k), [w.work.ubar[0][k], w.work.ubar[1][k]]))
+            .collect()
+    }
+
+    #[test]
+    fn the_wall_mirror_makes_the_filter_exact_for_fields_that_vanish_on_the_walls() {
+        // u = x y vanishes on the left and bottom walls and is antisymmetric about both,
+        // as the mirror assumes; the filter reproduces bilinear fields, so near that
+        // corner ū must be u.
+        let walls = Boundaries::cavity(0.0);
+        let nodes = filtered(walls, [24, 24], [6.0, 6.0], |x, y| [x * y, 0.0]);
+        let near: Vec<_> = nodes
+            .iter()
+            .filter(|(x, _)| x[0] < 3.0 && x[1] < 3.0)
+            .collect();
+        assert_eq!(near.len(), 9, "the window reaches the corner");
+        for (x, ubar) in near {
+            assert!((ubar[0] - x[0] * x[1]).abs() < 1e-14, "{x:?}: {ubar:?}");
+        }
+    }
+
+    #[test]
+    fn the_mirror_continues_a_couette_profile_through_a_moving_lid() {
+        // Along the lid the profile continues linearly to the lid's speed at the wall;
+        // across it the normal component vanishes there: linear fields that the mirror
+        // continues and the filter keeps.
+        let (n, lid) = (16, 0.05);
+        let b = Boundaries {
+            top: Side::MovingWall { speed: lid },
+            ..Boundaries::channel()
+        };
+        let profile = |y: f64| lid * y / n as f64;
+        let normal = |y: f64| 1e-3 * (n as f64 - y);
+        let nodes = filtered(b, [40, n], [20.0, 11.0], |_, y| [profile(y), normal(y)]);
+        let near: Vec<_> = nodes
+            .iter()
+            .filter(|(x, _)| x[1] > n as f64 - 3.0)
+            .collect();
+        assert!(!near.is_empty(), "the window reaches the lid");
+        for (x, ubar) in near {
+            assert!((ubar[0] - profile(x[1])).abs() < 1e-15, "{x:?}: {ubar:?}");
+            assert!((ubar[1] - normal(x[1])).abs() < 1e-15, "{x:?}: {ubar:?}");
+        }
+    }
+
+    #[test]
+    fn the_filter_keeps_constants_and_smooth_waves_and_removes_the_grid_mode() {
+        let n = 32;
+        let k = 2.0 * std::f64::consts::PI / n as f64;
+        let periodic = Boundaries::periodic();
+        let grid_mode = |x: f64, y: f64| {
+            let (i, j) = ((x - 0.5) as i64, (y - 0.5) as i64);
+            if (i + j) % 2 == 0 { 1.0 } else { -1.0 }
+        };
+        let nodes = filtered(periodic, [n, n], [16.0, 16.0], |x, y| {
+            [3.0 + (k * x).sin(), grid_mode(x, y)]
+        });
+        // Transfer function 1 − (k⁴/16)(…): the smooth wave changes at O(k⁴).
+        for (x, ubar) in nodes {
+            let smooth = 3.0 + (k * x[0]).sin();
+            assert!((ubar[0] - smooth).abs() < k.powi(4) / 4.0, "{x:?}");
+            assert!(ubar[1].abs() < 1e-15, "{x:?}: the k = π mode must vanish");
+        }
+    }
+}
