@@ -1,7 +1,8 @@
 //! lbrmt: 2D fluid–structure interaction with the lattice-Boltzmann reference map
 //! technique (LB-RMT) on one fixed grid: a D2Q9 lattice Boltzmann fluid and soft
-//! neo-Hookean bodies whose stress enters the fluid as a force density. See `SPEC.md`
-//! for what is computed.
+//! neo-Hookean bodies whose stress enters the fluid as a force density.
+//! `docs/method.md` in the repository says what is computed, step by step; the code's
+//! comments cite its sections ("SPEC §4 step 5").
 //!
 //! - Build a [`Simulation`] from a [`Config`] in lattice units, or from a case in
 //!   physical units ([`scenario::Case`], a preset or a TOML string) through
@@ -13,6 +14,8 @@
 //!   its stride), the bodies' d and φ with [`Simulation::body_fields`].
 //! - Choose the kernel ([`Config::kernel`], see [`Variant`]) and the threads
 //!   ([`Config::threads`]); results do not depend on the thread count.
+//! - Save and restore the whole state ([`Simulation::state`],
+//!   [`Simulation::restore_state`]; a run's checkpoint file: [`checkpoint`]).
 //! - Link it from C: [`ffi`] and `src/ffi/lbrmt.h`.
 //!
 //! ```

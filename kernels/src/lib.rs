@@ -5,6 +5,9 @@
 #![deny(missing_docs)]
 
 pub mod advect;
+/// The measure by which the tests hold a variant to the reference (SPEC §8): built for
+/// the crate's own tests and, with the `test-support` feature, for the tests of `lbrmt`.
+#[cfg(any(test, feature = "test-support"))]
 pub mod agreement;
 pub mod d2q9;
 pub mod fused;
