@@ -1,13 +1,13 @@
 //! A fixed number of steps of a preset, for profilers and for timing the coupled step:
 //!
 //! ```sh
-//! cargo run --release --example profile_coupled_step -- [PRESET] [STEPS] [THREADS]
+//! cargo run --release --example profile_coupled_step -- [PRESET] [STEPS] [THREADS] [KERNEL]
 //! cargo run --release --features phase-timers --example profile_coupled_step -- cavity-disc 2000 1
 //! ```
 //!
 //! It prints the time per step and the MLUPS; built with the `phase-timers` feature, also
 //! the time per phase of the coupled step ([`lbrmt::phase_times`]). Defaults: `sheet`,
-//! 200 steps, 1 thread. Under `valgrind --tool=callgrind` it is a fixed amount of work.
+//! 200 steps, 1 thread, the kernel the simulation picks (`lbrmt info` lists the names). Under `valgrind --tool=callgrind` it is a fixed amount of work.
 
 use lbrmt::scenario::preset;
 use lbrmt::{Simulation, phase_times};
@@ -17,8 +17,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let name = args.next().unwrap_or_else(|| "sheet".into());
     let steps: u64 = args.next().map_or(Ok(200), |a| a.parse())?;
     let threads: usize = args.next().map_or(Ok(1), |a| a.parse())?;
+    let kernel = args.next().map(|k| k.parse::<lbrmt::Variant>()).transpose()?;
     let mut config = preset(&name)?.resolve()?.config;
     config.threads = Some(threads);
+    config.kernel = kernel;
     let mut sim = Simulation::new(config)?;
     let start = std::time::Instant::now();
     sim.try_run(steps)?;
