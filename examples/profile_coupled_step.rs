@@ -17,7 +17,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let name = args.next().unwrap_or_else(|| "sheet".into());
     let steps: u64 = args.next().map_or(Ok(200), |a| a.parse())?;
     let threads: usize = args.next().map_or(Ok(1), |a| a.parse())?;
-    let kernel = args.next().map(|k| k.parse::<lbrmt::Variant>()).transpose()?;
+    let kernel = args
+        .next()
+        .map(|k| k.parse::<lbrmt::Variant>())
+        .transpose()?;
     let mut config = preset(&name)?.resolve()?.config;
     config.threads = Some(threads);
     config.kernel = kernel;
