@@ -469,7 +469,22 @@ unsafe fn node_pack<V: Lanes, const STREAM: bool, P: Populations, F: ForceAt, R:
 ) {
     // SAFETY (every unsafe block below): the caller guarantees that all slices hold
     // k + WIDTH nodes.
-    let f: [V; Q] = std::array::from_fn(|q| unsafe { io.load::<V>(q, k) });
+    // Written out rather than built by closures, as are `relax_to` and `pair` below:
+    // a closure is not inlined into a caller compiled for more instructions (a
+    // `#[target_feature]` function), so a kernel dispatched at run time would call it.
+    let f: [V; Q] = unsafe {
+        [
+            io.load::<V>(0, k),
+            io.load::<V>(1, k),
+            io.load::<V>(2, k),
+            io.load::<V>(3, k),
+            io.load::<V>(4, k),
+            io.load::<V>(5, k),
+            io.load::<V>(6, k),
+            io.load::<V>(7, k),
+            io.load::<V>(8, k),
+        ]
+    };
     let rho = f[0] + f[1] + f[2] + f[3] + f[4] + f[5] + f[6] + f[7] + f[8];
     let mx = f[1] - f[3] + f[5] - f[6] - f[7] + f[8];
     let my = f[2] - f[4] + f[5] + f[6] - f[7] - f[8];
@@ -488,24 +503,47 @@ unsafe fn node_pack<V: Lanes, const STREAM: bool, P: Populations, F: ForceAt, R:
     let base = one - V::splat(1.5) * ux.mul_add(ux, uy * uy);
     let b = one - half * omega;
     let uf3 = V::splat(3.0) * ux.mul_add(fx, uy * fy);
-    let relax_to = |fq: V, wr: V, bracket: V, s: V| omega.mul_add(wr.mul_add(bracket, -fq), fq) + s;
-
     let s0 = (V::splat(W0) * b) * -uf3;
-    unsafe { io.store::<V, STREAM>(0, k, relax_to(f[0], V::splat(W0) * rho, base, s0)) };
+    unsafe { io.store::<V, STREAM>(0, k, relax_to(omega, f[0], V::splat(W0) * rho, base, s0)) };
+    let shared = (rho, b, base, uf3, omega);
+    unsafe {
+        pair::<V, STREAM, P>(io, k, &f, shared, (W1, ux, fx, 1, 3));
+        pair::<V, STREAM, P>(io, k, &f, shared, (W1, uy, fy, 2, 4));
+        pair::<V, STREAM, P>(io, k, &f, shared, (W2, ux + uy, fx + fy, 5, 7));
+        pair::<V, STREAM, P>(io, k, &f, shared, (W2, uy - ux, fy - fx, 6, 8));
+    }
+}
 
-    let mut pair = |w: f64, cu: V, cf: V, q: usize, qbar: usize| {
-        let (wr, wb) = (V::splat(w) * rho, V::splat(w) * b);
-        let even = base + V::splat(4.5) * cu * cu;
-        let odd = V::splat(3.0) * cu;
-        let s_even = wb * cu.mul_add(V::splat(9.0) * cf, -uf3);
-        let s_odd = V::splat(3.0) * wb * cf;
-        unsafe {
-            io.store::<V, STREAM>(q, k, relax_to(f[q], wr, even + odd, s_even + s_odd));
-            io.store::<V, STREAM>(qbar, k, relax_to(f[qbar], wr, even - odd, s_even - s_odd));
-        }
-    };
-    pair(W1, ux, fx, 1, 3);
-    pair(W1, uy, fy, 2, 4);
-    pair(W2, ux + uy, fx + fy, 5, 7);
-    pair(W2, uy - ux, fy - fx, 6, 8);
+/// f − ω (f − w ρ bracket) + s, in the reference's form (see [`node_pack`]).
+#[inline(always)]
+fn relax_to<V: Lanes>(omega: V, fq: V, wr: V, bracket: V, s: V) -> V {
+    omega.mul_add(wr.mul_add(bracket, -fq), fq) + s
+}
+
+/// The collision of one pair of opposite populations (q, q̄) of [`node_pack`].
+///
+/// # Safety
+/// As [`node_pack`].
+#[inline(always)]
+unsafe fn pair<V: Lanes, const STREAM: bool, P: Populations>(
+    io: &mut P,
+    k: usize,
+    f: &[V; Q],
+    (rho, b, base, uf3, omega): (V, V, V, V, V),
+    (w, cu, cf, q, qbar): (f64, V, V, usize, usize),
+) {
+    let (wr, wb) = (V::splat(w) * rho, V::splat(w) * b);
+    let even = base + V::splat(4.5) * cu * cu;
+    let odd = V::splat(3.0) * cu;
+    let s_even = wb * cu.mul_add(V::splat(9.0) * cf, -uf3);
+    let s_odd = V::splat(3.0) * wb * cf;
+    // SAFETY: the caller guarantees that all slices hold k + WIDTH nodes.
+    unsafe {
+        io.store::<V, STREAM>(q, k, relax_to(omega, f[q], wr, even + odd, s_even + s_odd));
+        io.store::<V, STREAM>(
+            qbar,
+            k,
+            relax_to(omega, f[qbar], wr, even - odd, s_even - s_odd),
+        );
+    }
 }
