@@ -237,7 +237,10 @@ pub struct RunCheckpoint {
     pub step: u64,
     /// What the run recorded besides the state.
     pub info: RunInfo,
-    state: Vec<u8>,
+    /// The verified payload, and where in it the simulation's state begins (kept in
+    /// place: a large grid's state is gigabytes).
+    payload: Vec<u8>,
+    state_at: usize,
 }
 
 impl RunCheckpoint {
@@ -251,12 +254,13 @@ impl RunCheckpoint {
             every: d.u64("the output cadence")?,
             checkpoint_every: d.u64("the checkpoint cadence")?,
         };
-        let state = d.rest().to_vec();
+        let state_at = c.payload.len() - d.rest().len();
         Ok(RunCheckpoint {
             grid: c.grid,
             step: c.step,
             info,
-            state,
+            payload: c.payload,
+            state_at,
         })
     }
 
@@ -271,7 +275,7 @@ impl RunCheckpoint {
                 sim.ny()
             )));
         }
-        sim.restore_state(&self.state)?;
+        sim.restore_state(&self.payload[self.state_at..])?;
         if sim.steps() != self.step {
             return Err(corrupt(format!(
                 "its header says step {} and its state step {}",

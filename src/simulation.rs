@@ -579,11 +579,11 @@ impl Simulation {
     }
 
     /// Population `q` (0–8, the velocities of SPEC §2) after the last collision, with
-    /// the ghost layer filled: the state the next step streams from. Panics if `q > 8`.
-    pub fn population(&self, q: usize) -> Grid<'_> {
-        Grid {
+    /// the ghost layer filled: the state the next step streams from; `None` for q > 8.
+    pub fn population(&self, q: usize) -> Option<Grid<'_>> {
+        (q < lbrmt_kernels::d2q9::Q).then(|| Grid {
             data: self.lattice.f(q),
             shape: self.lattice.shape(),
-        }
+        })
     }
 }

@@ -20,7 +20,9 @@ struct State {
 }
 
 fn state(sim: &Simulation) -> State {
-    let pops = (0..9).flat_map(|q| sim.population(q).to_vec()).collect();
+    let pops = (0..9)
+        .flat_map(|q| sim.population(q).unwrap().to_vec())
+        .collect();
     let mut u = sim.ux().to_vec();
     u.extend(sim.uy().to_vec());
     State {

@@ -23,7 +23,7 @@ fn random_channel(seed: u64) -> Config {
 
 fn assert_same_bits(a: &Simulation, b: &Simulation) {
     for q in 0..9 {
-        let (fa, fb) = (a.population(q), b.population(q));
+        let (fa, fb) = (a.population(q).unwrap(), b.population(q).unwrap());
         for j in 0..a.ny() {
             assert_eq!(fa.row(j), fb.row(j), "population {q}, row {j}");
         }
@@ -81,11 +81,12 @@ fn labels_change_the_relaxation_where_they_are_set() {
     b.step();
     let (i, j) = (100 % 23, 100 / 23);
     assert_ne!(a.ux().at(i, j).to_bits(), 0);
-    let differ = (0..9).any(|q| a.population(q).at(i, j) != b.population(q).at(i, j));
+    let differ =
+        (0..9).any(|q| a.population(q).unwrap().at(i, j) != b.population(q).unwrap().at(i, j));
     assert!(differ, "the labelled node must relax differently");
     assert_eq!(
-        a.population(0).at(3, 3),
-        b.population(0).at(3, 3),
+        a.population(0).unwrap().at(3, 3),
+        b.population(0).unwrap().at(3, 3),
         "far nodes are unaffected after one step"
     );
 }
@@ -108,10 +109,17 @@ fn initial_state_reports_the_given_velocity_under_a_force() {
     }
     // Post-collision momentum is ρu + F/2 (SPEC §2).
     let px: f64 = (0..9)
-        .map(|q| f64::from(lbrmt_kernels::d2q9::CX[q]) * sim.population(q).at(3, 3))
+        .map(|q| f64::from(lbrmt_kernels::d2q9::CX[q]) * sim.population(q).unwrap().at(3, 3))
         .sum();
     assert!(
         (px - (1.2 * 0.02 + 0.5e-3)).abs() < 1e-15,
         "post-collision momentum {px}"
     );
+}
+
+#[test]
+fn there_are_nine_populations() {
+    let sim = Simulation::new(Config::new(8, 8, 0.8)).unwrap();
+    assert!(sim.population(8).is_some());
+    assert!(sim.population(9).is_none());
 }

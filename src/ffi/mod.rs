@@ -283,7 +283,7 @@ pub unsafe extern "C" fn lbrmt_copy_field(
                 let fields = h.sim.body_fields(k).ok_or_else(|| {
                     (
                         LBRMT_UNKNOWN_FIELD,
-                        format!("{name}: body {k} does not exist or fills the domain (it has no level set)"),
+                        format!("{name}: body {k} does not exist"),
                     )
                 })?;
                 for (n, o) in out.iter_mut().enumerate() {
@@ -356,7 +356,7 @@ pub unsafe extern "C" fn lbrmt_body_count(sim: *const LbrmtSimulation, count: *m
 }
 
 /// Body `body`'s area (Σ H, nodes²) and centroid (nodes, unwrapped across periodic
-/// edges); [`LBRMT_ERROR`] for a body that fills the domain or does not exist.
+/// edges); [`LBRMT_ERROR`] for a body that does not exist.
 ///
 /// # Safety
 /// `sim` is null or a live handle; the out-pointers null or writable.

@@ -1,4 +1,5 @@
-//! A body with a shape, kept in a dense window that follows it (SPEC §4).
+//! A body, kept in a dense window that follows it (SPEC §4); a body that fills the
+//! whole periodic domain is a window spanning both axes.
 //!
 //! The window is a box of nodes in unwrapped coordinates: along a periodic axis its
 //! nodes may lie beyond the domain and map to grid nodes modulo its size, so d = x − ξ
