@@ -66,6 +66,8 @@ pub struct Config {
     pub forcing: Forcing,
     /// Soft bodies (SPEC §4); empty for a pure fluid.
     pub bodies: Vec<crate::solid::Body>,
+    /// Fixed rigid obstacles (SPEC §10), walls with interpolated bounce-back.
+    pub obstacles: Vec<crate::obstacle::Obstacle>,
     /// Gravity, a lattice acceleration: it acts on the bodies whose density differs from
     /// the fluid's as the buoyancy-corrected force λ (ρ_s/ρ_f − 1) g (SPEC §9); the
     /// fluid's own weight is absorbed into its (reduced) pressure.
@@ -107,6 +109,7 @@ impl Config {
             boundaries: Boundaries::periodic(),
             forcing: Forcing::Uniform([0.0, 0.0]),
             bodies: Vec::new(),
+            obstacles: Vec::new(),
             gravity: [0.0, 0.0],
             contact: crate::solid::Contact::default(),
             initial: Initial::Uniform {

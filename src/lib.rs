@@ -45,6 +45,7 @@ pub(crate) mod boundary;
 pub(crate) mod config;
 pub(crate) mod error;
 pub(crate) mod lattice;
+pub(crate) mod obstacle;
 pub(crate) mod simulation;
 pub(crate) mod solid;
 mod step;
@@ -60,6 +61,7 @@ pub use boundary::{Boundaries, InletProfile, Side};
 pub use config::{Config, Forcing, Initial, MAX_THREADS, SIMD_VARIABLE};
 pub use error::{Error, Result};
 pub use lbrmt_kernels::{Level, Specialisation, Variant};
+pub use obstacle::Obstacle;
 pub use simulation::phases::{PhaseTime, phase_times};
 pub use simulation::{BodyFields, BodyMotion, Grid, Simulation};
 pub use solid::{

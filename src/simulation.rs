@@ -4,17 +4,21 @@ use crate::boundary::{Boundaries, fill_ghosts, fill_ghosts_but_periodic_x, fold_
 use crate::config::{Config, Forcing, Initial, check_forcing, check_kernel, check_labels};
 use crate::error::{Error, Result};
 use crate::lattice::{Field, Lattice, Shape};
+use crate::obstacle::cover;
+use crate::obstacle::links::ObstacleLinks;
 use crate::solid::{Contact, Domain, WindowedBody, add_body_contact};
 use crate::step::{
     Coefficients, InPlaceStep, fused_step, in_place_step, initialise, reference_step,
 };
 use crate::team::Team;
 use crate::tiles::{Tiling, Workers, default_tile_height};
+use force_log::ForceLog;
 use lbrmt_kernels::Level;
 use lbrmt_kernels::fused::{Stores, Width};
 use lbrmt_kernels::{Specialisation, Variant};
 
 mod bodies;
+mod force_log;
 mod grid;
 mod health;
 mod overlap;
@@ -181,6 +185,10 @@ pub struct Simulation {
     solid_labels: Vec<Option<u8>>,
     /// The grid nodes given a body's label last step, and the label they had before.
     labelled: Vec<(usize, u8)>,
+    /// The fixed obstacles' nodes and links, if there are any.
+    obstacles: Option<ObstacleLinks>,
+    /// The obstacles' forces, step by step, when asked for.
+    force_log: ForceLog,
     /// Why the run stopped, if it did.
     failure: Option<Error>,
     steps: u64,
@@ -270,6 +278,8 @@ impl Simulation {
             forced: None,
             solid_labels,
             labelled: Vec::new(),
+            obstacles: None,
+            force_log: ForceLog::default(),
             failure: None,
             steps: 0,
         };
@@ -297,9 +307,21 @@ impl Simulation {
                 }
             }
         }
+        if !config.obstacles.is_empty() {
+            let cover = cover(
+                &config.obstacles,
+                (config.nx, config.ny),
+                &config.boundaries,
+            )?;
+            Self::check_bodies_clear_of(&config.bodies, &cover, config.nx)?;
+            sim.obstacles = Some(ObstacleLinks::new(&config.obstacles, cover, shape));
+        }
         sim.check_kernel()?;
         initialise(&mut sim.lattice, &sim.coefficients);
         fill_ghosts(&mut sim.lattice, &sim.boundaries.at_step(0));
+        if let Some(links) = &mut sim.obstacles {
+            links.fill(&mut sim.lattice);
+        }
         Ok(sim)
     }
 
@@ -363,6 +385,34 @@ impl Simulation {
             .iter()
             .all(|&l| l == first)
             .then(|| self.coefficients.omega[usize::from(first)]);
+    }
+
+    /// Refuses a body that starts inside an obstacle: bodies are not yet clamped to one
+    /// (SPEC §10), and a free body would meet the obstacle's nodes as fluid.
+    fn check_bodies_clear_of(
+        bodies: &[crate::solid::Body],
+        cover: &[u16],
+        nx: usize,
+    ) -> Result<()> {
+        for (k, body) in bodies.iter().enumerate() {
+            let shape = crate::solid::shape::PreparedShape::new(&body.shape);
+            let hit = cover.iter().enumerate().find(|&(n, &c)| {
+                let at = crate::obstacle::node_position(n % nx, n / nx);
+                c != 0 && shape.as_ref().is_none_or(|s| s.signed_distance(at) < 0.0)
+            });
+            if let Some((n, &c)) = hit {
+                return Err(Error::Conflict {
+                    first: format!("bodies[{k}]"),
+                    second: format!("obstacles[{}]", c - 1),
+                    why: format!(
+                        "the body starts inside the obstacle at node ({}, {}); a body must start clear of every obstacle",
+                        n % nx,
+                        n / nx
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Refuses a named `/uniform` kernel when the force or τ varies per node.
@@ -562,6 +612,7 @@ impl Simulation {
                 reference_step(&mut self.lattice, &self.coefficients);
                 let boundaries = self.next_boundaries();
                 fill_ghosts(&mut self.lattice, &boundaries);
+                self.fill_obstacle_links();
             }
             Some((width, stores, specialisation)) => {
                 fused_step(
@@ -574,9 +625,10 @@ impl Simulation {
                 );
                 let boundaries = self.next_boundaries();
                 fill_ghosts_but_periodic_x(&mut self.lattice, &boundaries);
+                self.fill_obstacle_links();
             }
         }
-        self.steps += 1;
+        self.step_done();
     }
 
     fn in_place_half(
@@ -596,7 +648,7 @@ impl Simulation {
             self.boundaries.periodic_x(),
         );
         self.in_place_boundaries(kind);
-        self.steps += 1;
+        self.step_done();
     }
 
     /// The boundaries of the step about to complete (an inlet's ramp at its step), as the
@@ -610,8 +662,23 @@ impl Simulation {
     fn in_place_boundaries(&mut self, kind: InPlaceStep) {
         let boundaries = self.next_boundaries();
         match kind {
-            InPlaceStep::Stream => fold_after_stream(&mut self.lattice, &boundaries, true),
-            InPlaceStep::Local => fill_ghosts_but_periodic_x(&mut self.lattice, &boundaries),
+            InPlaceStep::Stream => {
+                fold_after_stream(&mut self.lattice, &boundaries, true);
+                if let Some(links) = &mut self.obstacles {
+                    links.fold(&mut self.lattice);
+                }
+            }
+            InPlaceStep::Local => {
+                fill_ghosts_but_periodic_x(&mut self.lattice, &boundaries);
+                self.fill_obstacle_links();
+            }
+        }
+    }
+
+    /// The obstacles' links after a collision (their part of the ghost fill).
+    fn fill_obstacle_links(&mut self) {
+        if let Some(links) = &mut self.obstacles {
+            links.fill(&mut self.lattice);
         }
     }
 
@@ -708,12 +775,26 @@ impl Simulation {
         self.grid(Field::Uy)
     }
 
-    /// Total mass Σ ρ over the interior nodes.
+    /// Total mass Σ ρ over the interior nodes outside the obstacles.
     pub fn total_mass(&self) -> f64 {
-        self.rho().sum()
+        match &self.obstacles {
+            None => self.rho().sum(),
+            Some(links) => {
+                let (rho, nx) = (self.rho(), self.nx());
+                let mut sum = 0.0;
+                for j in 0..self.ny() {
+                    for (i, r) in rho.row(j).iter().enumerate() {
+                        if !links.covers(j * nx + i) {
+                            sum += r;
+                        }
+                    }
+                }
+                sum
+            }
+        }
     }
 
-    /// Total momentum Σ ρu over the interior nodes.
+    /// Total momentum Σ ρu over the interior nodes (those in obstacles have u = 0).
     pub fn total_momentum(&self) -> [f64; 2] {
         let (rho, ux, uy) = (self.rho(), self.ux(), self.uy());
         let mut p = [0.0; 2];
@@ -724,6 +805,28 @@ impl Simulation {
             }
         }
         p
+    }
+
+    /// The fixed obstacles.
+    pub fn obstacle_count(&self) -> usize {
+        self.obstacles.as_ref().map_or(0, ObstacleLinks::count)
+    }
+
+    /// The force on obstacle `k` during the last step, by momentum exchange (SPEC §10),
+    /// lattice units (force per unit depth); `None` for no such obstacle.
+    pub fn obstacle_force(&self, k: usize) -> Option<[f64; 2]> {
+        self.obstacles.as_ref()?.force(k)
+    }
+
+    /// Whether node (i, j) lies inside an obstacle (there ρ reads 1 and u 0); false
+    /// outside the grid.
+    pub fn in_obstacle(&self, i: usize, j: usize) -> bool {
+        i < self.nx()
+            && j < self.ny()
+            && self
+                .obstacles
+                .as_ref()
+                .is_some_and(|links| links.covers(j * self.nx() + i))
     }
 
     /// Population `q` (0–8, the velocities of SPEC §2) after the last collision, with

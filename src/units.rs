@@ -94,6 +94,12 @@ impl Units {
     pub fn density_si(&self, lattice: f64) -> f64 {
         lattice * self.density
     }
+
+    /// A lattice force per unit depth (momentum per step over one node of depth), in
+    /// N/m: ρ Δx³/Δt² per lattice unit.
+    pub fn force_per_length_si(&self, lattice: f64) -> f64 {
+        lattice * self.density * self.dx.powi(3) / (self.dt * self.dt)
+    }
 }
 
 /// Above this lattice Mach number a run is refused: the LB's compressibility error grows

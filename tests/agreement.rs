@@ -1,27 +1,41 @@
 //! Every fused variant against the scalar reference (SPEC §8): within 4 ulps after one
 //! step from the same state, within 1e-12 relative after 1 000 steps, over periodic,
-//! walled and moving-wall domains, tile heights that do and do not divide ny, row
+//! walled, moving-wall and open domains, with and without obstacles, tile heights that do and do not divide ny, row
 //! lengths that are and are not multiples of 8, and 1 and 2 threads; and bit-identical
 //! results for 1 and 2 threads; at every instruction-set level this CPU supports.
 
 mod common;
 
 use common::Rng;
-use lbrmt::{Boundaries, Config, Forcing, Initial, Level, Simulation, Specialisation, Variant};
+use lbrmt::{
+    BodyShape, Boundaries, Config, Forcing, Initial, Level, Obstacle, Simulation, Specialisation,
+    Variant,
+};
 use lbrmt_kernels::agreement::{max_ulps, ulp};
 
 const STEPS: u64 = 1000;
 
-/// Populations, ρ and u over the interior, in a fixed order.
+/// Populations, ρ and u over the interior, in a fixed order; populations inside an
+/// obstacle, which no fluid node reads, as 0.
 struct State {
     pops: Vec<f64>,
     rho: Vec<f64>,
     u: Vec<f64>,
+    forces: Vec<[f64; 2]>,
 }
 
 fn state(sim: &Simulation) -> State {
+    let nx = sim.nx();
     let pops = (0..9)
-        .flat_map(|q| sim.population(q).unwrap().to_vec())
+        .flat_map(|q| {
+            let mut f = sim.population(q).unwrap().to_vec();
+            for (k, v) in f.iter_mut().enumerate() {
+                if sim.in_obstacle(k % nx, k / nx) {
+                    *v = 0.0;
+                }
+            }
+            f
+        })
         .collect();
     let mut u = sim.ux().to_vec();
     u.extend(sim.uy().to_vec());
@@ -29,24 +43,61 @@ fn state(sim: &Simulation) -> State {
         pops,
         rho: sim.rho().to_vec(),
         u,
+        forces: (0..sim.obstacle_count())
+            .map(|k| sim.obstacle_force(k).unwrap())
+            .collect(),
     }
 }
 
-fn boundaries() -> [(&'static str, Boundaries); 4] {
+/// The domains, each with obstacles or without.
+fn boundaries() -> [(&'static str, Boundaries, bool); 6] {
     [
-        ("periodic", Boundaries::periodic()),
-        ("walls", Boundaries::channel()),
-        ("moving wall", Boundaries::cavity(0.03)),
-        ("inlet and outlet", Boundaries::open_channel(0.03)),
+        ("periodic", Boundaries::periodic(), false),
+        ("walls", Boundaries::channel(), false),
+        ("moving wall", Boundaries::cavity(0.03), false),
+        ("inlet and outlet", Boundaries::open_channel(0.03), false),
+        ("periodic with obstacles", Boundaries::periodic(), true),
+        (
+            "inlet, outlet and obstacles",
+            Boundaries::open_channel(0.03),
+            true,
+        ),
+    ]
+}
+
+/// A disc and a triangle in an `nx × ny` grid: links of every kind (q below and above
+/// ½, diagonal and straight, behind nodes fluid and not).
+fn obstacles(nx: usize, ny: usize) -> Vec<Obstacle> {
+    let (x, y) = (nx as f64, ny as f64);
+    vec![
+        Obstacle::new(BodyShape::Disc {
+            center: [0.45 * x + 0.13, 0.5 * y - 0.21],
+            radius: 0.18 * y,
+        }),
+        Obstacle::new(BodyShape::Polygon {
+            vertices: vec![
+                [0.7 * x, 0.3 * y],
+                [0.85 * x + 0.1, 0.52 * y],
+                [0.7 * x + 0.2, 0.7 * y],
+            ],
+        }),
     ]
 }
 
 /// A random flow; with `Field`, a random per-node force and two materials on random nodes.
-fn case(nx: usize, ny: usize, b: Boundaries, spec: Specialisation) -> Config {
+fn case(
+    nx: usize,
+    ny: usize,
+    (b, with_obstacles): (Boundaries, bool),
+    spec: Specialisation,
+) -> Config {
     let n = nx * ny;
     let mut rng = Rng::new((nx * 1000 + ny) as u64);
     let mut config = Config::new(nx, ny, 0.6);
     config.boundaries = b;
+    if with_obstacles {
+        config.obstacles = obstacles(nx, ny);
+    }
     config.initial = Initial::Fields {
         rho: rng.field(n, 0.02).iter().map(|d| 1.0 + d).collect(),
         ux: rng.field(n, 0.04),
@@ -107,9 +158,9 @@ fn every_fused_variant_agrees_with_the_reference() {
     let mut worst_one_step: f64 = 0.0;
     let mut worst_long: f64 = 0.0;
     for (nx, ny) in [(37, 23), (64, 13)] {
-        for (bname, b) in boundaries() {
+        for (bname, b, with_obstacles) in boundaries() {
             for spec in [Specialisation::Uniform, Specialisation::Field] {
-                let config = case(nx, ny, b, spec);
+                let config = case(nx, ny, (b, with_obstacles), spec);
                 let reference = (Variant::REFERENCE, Level::Portable);
                 let (ref_one, ref_long) = run(&config, reference, 1, ny);
                 let kernels = Variant::fused().filter(|v| v.specialisation() == Some(spec));
@@ -148,7 +199,12 @@ fn every_fused_variant_agrees_with_the_reference() {
 
 #[test]
 fn a_uniform_kernel_is_refused_for_per_node_coefficients() {
-    let config = case(16, 8, Boundaries::periodic(), Specialisation::Field);
+    let config = case(
+        16,
+        8,
+        (Boundaries::periodic(), false),
+        Specialisation::Field,
+    );
     let uniform = Variant::fused()
         .find(|v| v.specialisation() == Some(Specialisation::Uniform))
         .unwrap();
@@ -174,11 +230,11 @@ fn in_place_variants_equal_the_two_buffer_kernel_bit_for_bit() {
         .collect();
     assert!(!in_place.is_empty(), "no in-place variant in this build");
     for (nx, ny) in [(37, 23), (16, 9)] {
-        for (bname, b) in boundaries() {
+        for (bname, b, with_obstacles) in boundaries() {
             for kernel in &in_place {
                 let spec = kernel.specialisation().unwrap();
                 let two_buffer: Variant = kernel.name().replace("-aa/", "/").parse().unwrap();
-                let config = case(nx, ny, b, spec);
+                let config = case(nx, ny, (b, with_obstacles), spec);
                 for (height, threads, steps) in [(ny, 1, 10), (5, 2, 11), (1, 2, 64)] {
                     let run_with = |v: Variant| {
                         let mut c = config.clone();
@@ -201,6 +257,7 @@ fn in_place_variants_equal_the_two_buffer_kernel_bit_for_bit() {
                         a.rho == t.rho && a.u == t.u,
                         "{what}: ρ or u differ from {two_buffer}"
                     );
+                    assert_eq!(a.forces, t.forces, "{what}: obstacle forces differ");
                 }
             }
         }

@@ -73,7 +73,12 @@ pub struct Picture<'a> {
     pub reference_maps: &'a [[Vec<f64>; 2]],
     /// Spacing of the reference-map grid lines, m.
     pub grid_spacing: f64,
+    /// The nodes inside fixed obstacles (drawn grey), row by row; empty for none.
+    pub obstacle: &'a [bool],
 }
+
+/// The colour of a node inside a fixed obstacle.
+const OBSTACLE_GREY: [u8; 3] = [150, 150, 150];
 
 const BAR_WIDTH: usize = 16;
 const MARGIN: usize = 8;
@@ -150,7 +155,11 @@ pub fn write_png(path: &Path, picture: &Picture, scale: usize) -> io::Result<()>
     for j in 0..ny {
         for i in 0..nx {
             let k = j * nx + i;
-            let mut colour = picture.colormap.at((picture.values[k] - lo) / span);
+            let mut colour = if picture.obstacle.get(k) == Some(&true) {
+                OBSTACLE_GREY
+            } else {
+                picture.colormap.at((picture.values[k] - lo) / span)
+            };
             let right = (i + 1 < nx).then(|| k + 1);
             let up = (j + 1 < ny).then(|| k + nx);
             for (b, (set, xi)) in picture

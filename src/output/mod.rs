@@ -2,12 +2,14 @@
 //! `diagnostics.csv`, `case.toml` and `summary.json`, in a run directory that is never
 //! overwritten without `force`.
 
+mod force_record;
 pub(crate) mod image;
 pub mod plot;
 mod record;
 pub(crate) mod vtk;
 
 use crate::error::{Error, Result};
+use crate::scenario::{ForceReference, Resolved};
 use crate::simulation::Simulation;
 use crate::units::Units;
 use image::{Colormap, Picture};
@@ -42,6 +44,8 @@ pub struct Fields {
     pub body_level_sets: Vec<Vec<f64>>,
     /// Per body: ξ, m, x and y (NaN beyond its band).
     pub body_reference_maps: Vec<[Vec<f64>; 2]>,
+    /// Whether each node lies in a fixed obstacle (empty when there are none).
+    pub obstacle: Vec<bool>,
 }
 
 impl Fields {
@@ -119,7 +123,13 @@ impl Fields {
             .iter()
             .map(|&p| if p.is_finite() { units.length_si(p) } else { p })
             .collect();
+        let obstacle = if sim.obstacle_count() == 0 {
+            Vec::new()
+        } else {
+            (0..n).map(|k| sim.in_obstacle(k % nx, k / nx)).collect()
+        };
         Fields {
+            obstacle,
             n: [nx, ny],
             density,
             velocity,
@@ -135,10 +145,20 @@ impl Fields {
 }
 
 /// One row of `diagnostics.csv`, SI units (per unit depth).
-pub fn diagnostics_row(sim: &Simulation, units: &Units, fields: &Fields) -> String {
+pub fn diagnostics_row(
+    sim: &Simulation,
+    units: &Units,
+    fields: &Fields,
+    forces: &[ForceReference],
+) -> String {
     let cell = units.dx * units.dx;
     let n = fields.n[0] * fields.n[1];
-    let mass: f64 = fields.density.iter().sum::<f64>() * cell;
+    let in_obstacle = |k: usize| fields.obstacle.get(k) == Some(&true);
+    let mass: f64 = (0..n)
+        .filter(|&k| !in_obstacle(k))
+        .map(|k| fields.density[k])
+        .sum::<f64>()
+        * cell;
     let energy: f64 = (0..n)
         .map(|k| 0.5 * fields.density[k] * fields.speed[k] * fields.speed[k])
         .sum::<f64>()
@@ -150,6 +170,10 @@ pub fn diagnostics_row(sim: &Simulation, units: &Units, fields: &Fields) -> Stri
         "{step},{:e},{mass:e},{energy:e},{max_speed:e},{max_mach:e}",
         units.time_si(step as f64)
     );
+    let now: Vec<[f64; 2]> = (0..forces.len())
+        .map(|k| sim.obstacle_force(k).unwrap_or([f64::NAN; 2]))
+        .collect();
+    row += &force_columns(&now, forces, units);
     let motions: Vec<_> = (0..sim.body_count())
         .filter_map(|b| sim.body_motion(b))
         .collect();
@@ -203,10 +227,16 @@ pub fn diagnostics_row(sim: &Simulation, units: &Units, fields: &Fields) -> Stri
 /// least gaps, and each body's row is in `bodies.csv`.
 pub const MAX_BODY_COLUMNS: usize = 8;
 
-/// The header of `diagnostics.csv` for `bodies` bodies.
-pub fn diagnostics_header(bodies: usize) -> String {
+/// The header of `diagnostics.csv` for `obstacles` obstacles and `bodies` bodies.
+pub fn diagnostics_header(obstacles: usize, bodies: usize) -> String {
     let mut h =
         String::from("step,time_s,mass_kg_per_m,kinetic_energy_j_per_m,max_speed_m_s,max_mach");
+    for k in 0..obstacles {
+        let _ = write!(
+            h,
+            ",obstacle{k}_fx_n_per_m,obstacle{k}_fy_n_per_m,obstacle{k}_cd,obstacle{k}_cl"
+        );
+    }
     if bodies > 0 {
         h += ",min_gap_bodies_m,min_gap_walls_m";
     }
@@ -269,11 +299,44 @@ fn output_error(path: &Path, e: impl std::fmt::Display) -> Error {
 pub struct RunOutput {
     dir: PathBuf,
     units: Units,
+    /// Per obstacle, the scales of its force coefficients.
+    forces: Vec<ForceReference>,
     frames: Vec<(f64, String)>,
     csv: std::io::BufWriter<std::fs::File>,
     /// `bodies.csv`, when there are bodies.
     bodies_csv: Option<std::io::BufWriter<std::fs::File>>,
+    /// `forces.csv`, when there are obstacles, and the last step it has.
+    forces_csv: Option<(std::io::BufWriter<std::fs::File>, u64)>,
     grid_spacing: f64,
+}
+
+/// The header of `forces.csv` for `obstacles` obstacles: their forces step by step
+/// (every step the simulation logs, [`Simulation::log_obstacle_forces`]).
+pub fn forces_header(obstacles: usize) -> String {
+    let mut h = String::from("step,time_s");
+    for k in 0..obstacles {
+        let _ = write!(
+            h,
+            ",obstacle{k}_fx_n_per_m,obstacle{k}_fy_n_per_m,obstacle{k}_cd,obstacle{k}_cl"
+        );
+    }
+    h
+}
+
+/// The force columns of obstacle forces `forces` (lattice units): per obstacle, F_x and
+/// F_y in N/m, C_D and C_L.
+fn force_columns(forces: &[[f64; 2]], references: &[ForceReference], units: &Units) -> String {
+    let mut row = String::new();
+    for (f, reference) in forces.iter().zip(references) {
+        let [cd, cl] = reference.coefficients(*f);
+        let _ = write!(
+            row,
+            ",{:e},{:e},{cd:e},{cl:e}",
+            units.force_per_length_si(f[0]),
+            units.force_per_length_si(f[1])
+        );
+    }
+    row
 }
 
 /// Keeps the header and the rows of step ≤ `step` of the CSV file at `path` (whose
@@ -309,15 +372,16 @@ fn create_csv(path: &Path, header: &str) -> Result<std::io::BufWriter<std::fs::F
 
 impl RunOutput {
     /// Creates `dir` (refusing an existing non-empty one unless `force`) and writes
-    /// `case.toml` there.
+    /// `case.toml` there, for the run `resolved`.
     pub fn create(
         dir: &Path,
         force: bool,
         case_toml: &str,
-        units: Units,
-        bodies: usize,
+        resolved: &Resolved,
         grid_spacing: f64,
     ) -> Result<Self> {
+        let (units, bodies) = (resolved.units, resolved.config.bodies.len());
+        let forces = resolved.force_references.clone();
         if dir.exists() {
             let empty = std::fs::read_dir(dir)
                 .map_err(|e| output_error(dir, e))?
@@ -334,18 +398,27 @@ impl RunOutput {
         std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
         let case = dir.join("case.toml");
         std::fs::write(&case, case_toml).map_err(|e| output_error(&case, e))?;
-        let csv = create_csv(&dir.join("diagnostics.csv"), &diagnostics_header(bodies))?;
+        let header = diagnostics_header(forces.len(), bodies);
+        let csv = create_csv(&dir.join("diagnostics.csv"), &header)?;
         let bodies_csv = if bodies > 0 {
             Some(create_csv(&dir.join("bodies.csv"), BODIES_HEADER)?)
         } else {
             None
         };
+        let forces_csv = if forces.is_empty() {
+            None
+        } else {
+            let header = forces_header(forces.len());
+            Some((create_csv(&dir.join("forces.csv"), &header)?, 0))
+        };
         Ok(RunOutput {
             dir: dir.to_path_buf(),
             units,
+            forces,
             frames: Vec::new(),
             csv,
             bodies_csv,
+            forces_csv,
             grid_spacing,
         })
     }
@@ -353,13 +426,9 @@ impl RunOutput {
     /// Reopens the run directory `dir` to continue from `step`: the series and the
     /// diagnostics keep what was written up to `step` and drop anything after it (a run
     /// that died after its last checkpoint), so no frame is listed twice.
-    pub fn reopen(
-        dir: &Path,
-        units: Units,
-        bodies: usize,
-        grid_spacing: f64,
-        step: u64,
-    ) -> Result<Self> {
+    pub fn reopen(dir: &Path, resolved: &Resolved, grid_spacing: f64, step: u64) -> Result<Self> {
+        let (units, bodies) = (resolved.units, resolved.config.bodies.len());
+        let forces = resolved.force_references.clone();
         let pvd = dir.join("frames.pvd");
         let text = std::fs::read_to_string(&pvd).map_err(|e| output_error(&pvd, e))?;
         let attr = |line: &str, key: &str| -> Option<String> {
@@ -385,7 +454,7 @@ impl RunOutput {
         }
         let csv = truncate_csv(
             &dir.join("diagnostics.csv"),
-            &diagnostics_header(bodies),
+            &diagnostics_header(forces.len(), bodies),
             step,
         )?;
         let bodies_csv = if bodies > 0 {
@@ -393,12 +462,20 @@ impl RunOutput {
         } else {
             None
         };
+        let forces_csv = if forces.is_empty() {
+            None
+        } else {
+            let header = forces_header(forces.len());
+            Some((truncate_csv(&dir.join("forces.csv"), &header, step)?, step))
+        };
         Ok(RunOutput {
             dir: dir.to_path_buf(),
             units,
+            forces,
             frames,
             csv,
             bodies_csv,
+            forces_csv,
             grid_spacing,
         })
     }
@@ -508,16 +585,38 @@ impl RunOutput {
                 outline_colours: &outline_colours,
                 reference_maps: &fields.body_reference_maps,
                 grid_spacing: self.grid_spacing,
+                obstacle: &fields.obstacle,
             };
             image::write_png(&path, &picture, scale).map_err(|e| output_error(&path, e))?;
         }
         let csv = self.dir.join("diagnostics.csv");
-        writeln!(self.csv, "{}", diagnostics_row(sim, &self.units, &fields))
-            .map_err(|e| output_error(&csv, e))?;
+        writeln!(
+            self.csv,
+            "{}",
+            diagnostics_row(sim, &self.units, &fields, &self.forces)
+        )
+        .map_err(|e| output_error(&csv, e))?;
         self.csv.flush().map_err(|e| output_error(&csv, e))?;
         if let Some(out) = &mut self.bodies_csv {
             let path = self.dir.join("bodies.csv");
             write!(out, "{}", bodies_rows(sim, &self.units))
+                .and_then(|()| out.flush())
+                .map_err(|e| output_error(&path, e))?;
+        }
+        if let Some((out, written)) = &mut self.forces_csv {
+            let path = self.dir.join("forces.csv");
+            let mut text = String::new();
+            let after = *written;
+            for (step, forces) in sim.obstacle_force_log().filter(|&(s, _)| s > after) {
+                let time = self.units.time_si(step as f64);
+                let _ = writeln!(
+                    text,
+                    "{step},{time:e}{}",
+                    force_columns(forces, &self.forces, &self.units)
+                );
+                *written = step;
+            }
+            write!(out, "{text}")
                 .and_then(|()| out.flush())
                 .map_err(|e| output_error(&path, e))?;
         }

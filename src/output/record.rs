@@ -2,6 +2,8 @@
 //! so that a resumed run's record covers every frame, before and after the resume.
 
 use crate::error::{Error, Result};
+use crate::scenario::ForceReference;
+use crate::units::Units;
 use std::path::Path;
 
 /// The relative change of the total mass from the first frame to the last
@@ -11,11 +13,14 @@ use std::path::Path;
 /// distortion, and at the last frame the mean height, against `gravity`, of the bodies
 /// heavier and lighter than the fluid of `density` (kg/m³). Per body as well when there
 /// are at most [`super::MAX_BODY_COLUMNS`].
+/// With obstacles, `forces.csv`'s record too ([`super::force_record`]), scaled by
+/// `forces` and `units`.
 pub fn record(
     dir: &Path,
     viscosity: f64,
     density: f64,
     gravity: [f64; 2],
+    (forces, units): (&[ForceReference], &Units),
 ) -> Result<serde_json::Value> {
     let mut out = serde_json::Map::new();
     let diagnostics = read_csv(&dir.join("diagnostics.csv"))?;
@@ -25,6 +30,9 @@ pub fn record(
             "mass_change".into(),
             finite_or_null(last[mass] / first[mass] - 1.0),
         );
+    }
+    if let Some(obstacles) = super::force_record::force_record(dir, forces, units)? {
+        out.insert("obstacles".into(), obstacles);
     }
     let path = dir.join("bodies.csv");
     if path.exists() {
@@ -133,7 +141,7 @@ fn bodies(csv: &Csv, viscosity: f64, density: f64, gravity: [f64; 2]) -> Result<
     Ok(json)
 }
 
-fn finite_or_null(v: f64) -> serde_json::Value {
+pub(super) fn finite_or_null(v: f64) -> serde_json::Value {
     if v.is_finite() {
         v.into()
     } else {
@@ -141,14 +149,14 @@ fn finite_or_null(v: f64) -> serde_json::Value {
     }
 }
 
-struct Csv {
+pub(super) struct Csv {
     header: Vec<String>,
-    rows: Vec<Vec<f64>>,
+    pub(super) rows: Vec<Vec<f64>>,
     path: String,
 }
 
 impl Csv {
-    fn column(&self, name: &str) -> Result<usize> {
+    pub(super) fn column(&self, name: &str) -> Result<usize> {
         self.header
             .iter()
             .position(|h| h == name)
@@ -159,7 +167,7 @@ impl Csv {
     }
 }
 
-fn read_csv(path: &Path) -> Result<Csv> {
+pub(super) fn read_csv(path: &Path) -> Result<Csv> {
     let error = |what: String| Error::Output {
         path: path.display().to_string(),
         what,
@@ -216,7 +224,12 @@ mod tests {
         bodies += &row(10, 0, 1250.0, 0.3, -0.004, "0.05", 0.25, 0.02);
         bodies += &row(10, 1, 800.0, 0.6, 0.001, "0.07", 0.1, 0.01);
         std::fs::write(dir.join("bodies.csv"), bodies).unwrap();
-        let record = record(&dir, 1e-3, 1000.0, [0.0, -9.81]).unwrap();
+        let units = Units {
+            dx: 1e-3,
+            dt: 1e-3,
+            density: 1000.0,
+        };
+        let record = record(&dir, 1e-3, 1000.0, [0.0, -9.81], (&[], &units)).unwrap();
         std::fs::remove_dir_all(&dir).ok();
         let close = |v: &serde_json::Value, expect: f64| {
             let v = v.as_f64().unwrap();

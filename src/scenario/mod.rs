@@ -20,7 +20,7 @@ mod presets;
 mod resolve;
 
 pub use presets::{PRESETS, preset};
-pub use resolve::{MAX_STEPS, MIN_BODY_NODES, Resolved};
+pub use resolve::{ForceReference, MAX_STEPS, MIN_BODY_NODES, Resolved};
 
 /// A case, in SI units.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -42,6 +42,10 @@ pub struct Case {
     /// from the first disc).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub body_arrays: Vec<BodyArraySpec>,
+    /// Fixed rigid obstacles (SPEC §10): no-slip walls inside the domain, their force
+    /// reported in `diagnostics.csv`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<ObstacleSpec>,
     /// The contact forces between bodies and with walls (SPEC §9); default: on between
     /// bodies, on at walls when there is gravity.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -216,6 +220,19 @@ pub enum ShapeSpec {
         /// Vertices, m, in order.
         vertices: Vec<[f64; 2]>,
     },
+}
+
+/// A fixed rigid obstacle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Its shape (not `whole_domain`), m.
+    pub shape: ShapeSpec,
+    /// The length D of its force coefficients C = 2F/(ρ Ū² D), m; default its extent
+    /// across x (a disc's diameter). Ū is the inlet's mean velocity, or else the flow's
+    /// velocity scale.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference_length: Option<f64>,
 }
 
 /// An anchor turning the body's core (SPEC §4): θ(t) = A (1 − cos(2π t / T)) about the

@@ -3,7 +3,7 @@
 use super::*;
 
 /// The names of the presets, in the order `lbrmt cases` lists them.
-pub const PRESETS: [&str; 10] = [
+pub const PRESETS: [&str; 12] = [
     "poiseuille",
     "taylor-green",
     "shear-wave",
@@ -14,6 +14,8 @@ pub const PRESETS: [&str; 10] = [
     "settle",
     "dkt",
     "mix",
+    "cylinder",
+    "cylinder-re100",
 ];
 
 /// A closed box of `size` m with nodes of `dx`, walls on every side.
@@ -75,8 +77,57 @@ fn channel(name: &str, steps: u64) -> Case {
         flow: FlowSpec::default(),
         bodies: Vec::new(),
         body_arrays: Vec::new(),
+        obstacles: Vec::new(),
         contact: None,
         run: RunSpec { steps, every: 500 },
+    }
+}
+
+/// Schäfer & Turek (1996)'s channel, 2.2 × 0.41 m, with its cylinder of r = 0.05 m at
+/// (0.2, 0.2): a parabolic inlet of mean `mean_velocity` (ramped over `ramp` s) on the
+/// left, an outlet on the right, walls at the bottom and top; ρ = 1, ν = 10⁻³ m²/s.
+/// Δx = 5 mm is 20 nodes across the cylinder; the force coefficients take Ū = the mean
+/// inflow and D = 0.1 m (their definition); the Reynolds number the run prints is on
+/// the peak inflow, 1.5 times theirs.
+fn cylinder_channel(name: &str, mean_velocity: f64, ramp: f64, tau: f64, steps: u64) -> Case {
+    Case {
+        name: name.into(),
+        domain: DomainSpec {
+            size: [2.2, 0.41],
+            dx: 0.005,
+            left: SideSpec::Inlet {
+                profile: InletProfile::Parabolic,
+                mean_velocity,
+                ramp,
+            },
+            right: SideSpec::Outlet { density: None },
+            bottom: SideSpec::Wall,
+            top: SideSpec::Wall,
+        },
+        fluid: FluidSpec {
+            density: 1.0,
+            viscosity: Some(1e-3),
+            reynolds: None,
+            tau,
+        },
+        flow: FlowSpec {
+            length_scale: Some(0.1),
+            ..FlowSpec::default()
+        },
+        bodies: Vec::new(),
+        body_arrays: Vec::new(),
+        obstacles: vec![ObstacleSpec {
+            shape: ShapeSpec::Disc {
+                center: [0.2, 0.2],
+                radius: 0.05,
+            },
+            reference_length: None,
+        }],
+        contact: None,
+        run: RunSpec {
+            steps,
+            every: steps / 20,
+        },
     }
 }
 
@@ -135,6 +186,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 },
                 bodies: Vec::new(),
                 body_arrays: Vec::new(),
+                obstacles: Vec::new(),
                 contact: None,
                 run: RunSpec {
                     steps: 20_000,
@@ -158,6 +210,7 @@ pub fn preset(name: &str) -> Result<Case> {
             },
             bodies: Vec::new(),
             body_arrays: Vec::new(),
+            obstacles: Vec::new(),
             contact: None,
             run: RunSpec {
                 steps: 5000,
@@ -191,6 +244,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 anchor: None,
             }],
             body_arrays: Vec::new(),
+            obstacles: Vec::new(),
             contact: None,
             run: RunSpec {
                 steps: 641,
@@ -232,6 +286,15 @@ pub fn preset(name: &str) -> Result<Case> {
             ];
             case
         }
+        // Schäfer & Turek 1996, 2D-1: Re = 20 on the mean inflow 0.2 m/s, steady. τ = 0.6
+        // puts the peak inflow at lattice 0.05 (Δt = 0.83 ms). The inflow ramps over 4 s,
+        // longer than the channel's slowest sound wave (inlet to outlet and back twice,
+        // 2.5 s at this Δx), which a quicker start rings and the fluid hardly damps;
+        // 24 s (two flow-throughs) brings C_D to within 0.3 % of its end value.
+        "cylinder" => cylinder_channel(name, 0.2, 4.0, 0.6, 28_800),
+        // 2D-2: Re = 100 on the mean inflow 1 m/s, periodic shedding. τ = 0.53 puts the
+        // peak inflow at lattice 0.075 (Δt = 0.25 ms); 16 s holds some 50 periods.
+        "cylinder-re100" => cylinder_channel(name, 1.0, 1.0, 0.53, 64_000),
         "cavity-disc" => Case {
             name: name.into(),
             domain: DomainSpec {
@@ -262,6 +325,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 anchor: None,
             }],
             body_arrays: Vec::new(),
+            obstacles: Vec::new(),
             contact: None,
             run: RunSpec {
                 steps: 40_000,
@@ -289,6 +353,7 @@ pub fn preset(name: &str) -> Result<Case> {
             },
             bodies: vec![stiff_disc([0.01, 0.04], 0.00125, 460.0, 1250.0)],
             body_arrays: Vec::new(),
+            obstacles: Vec::new(),
             contact: None,
             run: RunSpec {
                 steps: 9600,
@@ -318,6 +383,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 stiff_disc([0.00999, 0.072], 0.001, 80.0, 1010.0),
             ],
             body_arrays: Vec::new(),
+            obstacles: Vec::new(),
             contact: None,
             run: RunSpec {
                 steps: 57_600,
@@ -363,6 +429,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 },
                 bodies: Vec::new(),
                 body_arrays: vec![array(first, 830.0), array(first + 5.0 * pitch, 1250.0)],
+                obstacles: Vec::new(),
                 contact: None,
                 run: RunSpec {
                     steps: 50_000,

@@ -53,6 +53,25 @@ pub struct Resolved {
     pub steps: u64,
     /// Output cadence.
     pub every: u64,
+    /// Per obstacle, the scales of its force coefficients.
+    pub force_references: Vec<ForceReference>,
+}
+
+/// The scales of an obstacle's force coefficients C = 2F/(ρ Ū² D), lattice units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceReference {
+    /// Ū.
+    pub velocity: f64,
+    /// D.
+    pub length: f64,
+}
+
+impl ForceReference {
+    /// C_D and C_L of the force `f` (lattice units, fluid density 1).
+    pub fn coefficients(&self, f: [f64; 2]) -> [f64; 2] {
+        let scale = 2.0 / (self.velocity * self.velocity * self.length);
+        [scale * f[0], scale * f[1]]
+    }
 }
 
 impl Case {
@@ -446,6 +465,7 @@ impl Case {
         if self.run.every == 0 {
             return Err(Error::out_of_range("run.every", 0, "must be at least 1"));
         }
+        let force_references = self.obstacles(&mut config, &units, u_scale)?;
         config.validate()?;
         Ok(Resolved {
             config,
@@ -453,6 +473,7 @@ impl Case {
             lattice,
             steps: self.run.steps,
             every: self.run.every,
+            force_references,
         })
     }
 }
@@ -473,6 +494,51 @@ impl Case {
     /// Every body: the listed ones, named `bodies[k]`, then each array's discs, named
     /// `body_arrays[a] disc (i, j)`. An array that does not fit the domain, or whose
     /// discs would overlap, is refused.
+    /// Adds the obstacles to `config` and returns their force references: Ū the inlet's
+    /// mean velocity (or else `u_scale`), D as given or the shape's extent across x.
+    fn obstacles(
+        &self,
+        config: &mut Config,
+        units: &Units,
+        u_scale: f64,
+    ) -> Result<Vec<ForceReference>> {
+        let d = &self.domain;
+        let inlet = [d.left, d.right, d.bottom, d.top]
+            .iter()
+            .find_map(|s| match s {
+                SideSpec::Inlet { mean_velocity, .. } => Some(*mean_velocity),
+                _ => None,
+            });
+        let velocity = units.velocity(inlet.unwrap_or(u_scale));
+        let mut references = Vec::with_capacity(self.obstacles.len());
+        for (k, o) in self.obstacles.iter().enumerate() {
+            let name = |f: &str| format!("obstacles[{k}].{f}");
+            let shape = o.shape.body_shape(|v| units.length(v));
+            shape.validate(&name("shape"))?;
+            let length = match (o.reference_length, shape.bounding_box()) {
+                (Some(l), _) => units.length(positive(&name("reference_length"), l)?),
+                (None, Some((lo, hi))) => hi[1] - lo[1],
+                (None, None) => {
+                    return Err(Error::out_of_range(
+                        name("shape"),
+                        "whole_domain",
+                        "an obstacle is a disc, rectangle, star or polygon",
+                    ));
+                }
+            };
+            if velocity <= 0.0 {
+                return Err(Error::out_of_range(
+                    "flow.velocity_scale",
+                    units.velocity_si(velocity),
+                    "an obstacle's force coefficients need a velocity scale > 0 (or an inlet)",
+                ));
+            }
+            config.obstacles.push(crate::obstacle::Obstacle::new(shape));
+            references.push(ForceReference { velocity, length });
+        }
+        Ok(references)
+    }
+
     fn all_bodies(&self) -> Result<Vec<(String, BodySpec)>> {
         let mut out: Vec<(String, BodySpec)> = self
             .bodies

@@ -232,7 +232,7 @@ impl Simulation {
         drop(force_rows);
         drop(rows);
         timed(Phase::Boundaries, || self.in_place_boundaries(kind));
-        self.steps += 1;
+        self.step_done();
         Ok(())
     }
 }

@@ -12,7 +12,7 @@ mod contact;
 mod faces;
 mod reinit;
 mod rows;
-mod shape;
+pub(crate) mod shape;
 mod stencils;
 mod window;
 

@@ -103,6 +103,10 @@ fn timestamp() -> String {
 /// `checkpoint.prev` until a new one is complete).
 pub const CHECKPOINT: &str = "checkpoint.bin";
 
+/// About this many rows of `forces.csv` over a run: some 20 per shedding period of
+/// `cylinder-re100` at its resolution, and a few MB.
+const FORCE_ROWS: u64 = 50_000;
+
 /// How a run proceeds, saved in its checkpoints.
 struct Plan {
     case: Case,
@@ -148,8 +152,7 @@ pub fn run(args: RunArgs) -> Result<PathBuf, String> {
         &dir,
         args.force,
         &case.to_toml(),
-        resolved.units,
-        resolved.config.bodies.len(),
+        &resolved,
         10.0 * resolved.units.dx,
     )
     .map_err(|e| e.to_string())?;
@@ -264,8 +267,7 @@ pub fn resume(args: ResumeArgs) -> Result<PathBuf, String> {
     );
     let mut out = RunOutput::reopen(
         &args.dir,
-        plan.resolved.units,
-        plan.resolved.config.bodies.len(),
+        &plan.resolved,
         10.0 * plan.resolved.units.dx,
         sim.steps(),
     )
@@ -318,6 +320,8 @@ fn drive(sim: &mut Simulation, out: &mut RunOutput, plan: &Plan) -> Result<(), S
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
     let first = sim.steps();
+    // `forces.csv`: at most some 50 000 rows over the whole run, whatever its resumes.
+    sim.log_obstacle_forces((plan.end / FORCE_ROWS).max(1));
     let bar = if std::io::stderr().is_terminal() {
         let bar = ProgressBar::new(plan.end);
         bar.set_position(first);
@@ -384,9 +388,14 @@ fn drive(sim: &mut Simulation, out: &mut RunOutput, plan: &Plan) -> Result<(), S
     let mlups = nodes * (s - first) as f64 / stepping.as_secs_f64().max(1e-9) / 1e6;
     let units = &plan.resolved.units;
     let viscosity = plan.resolved.lattice.viscosity * units.dx * units.dx / units.dt;
-    let record =
-        lbrmt::output::record(&dir, viscosity, units.density, plan.resolved.config.gravity)
-            .map_err(|e| e.to_string())?;
+    let record = lbrmt::output::record(
+        &dir,
+        viscosity,
+        units.density,
+        plan.resolved.config.gravity,
+        (&plan.resolved.force_references, units),
+    )
+    .map_err(|e| e.to_string())?;
     let summary = serde_json::json!({
         "case": plan.case.name,
         "steps": s,

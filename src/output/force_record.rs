@@ -1,0 +1,181 @@
+//! What `forces.csv` tells at a run's end, for `summary.json`: per obstacle, its drag
+//! and lift as Turek & Hron (2006) report them: over the last whole periods of the
+//! lift, mean = (max + min)/2, amplitude = (max − min)/2, the frequency from the
+//! period; for a steady flow the same over the run's last fifth (where what is left of
+//! the start rings with the channel's sound waves, whose midrange is the steady value).
+//! A flow is periodic when its lift swings by more than [`PERIODIC_LIFT`] of its mean
+//! drag over the run's second half: shedding swings the lift by a third of the drag
+//! (`cylinder-re100`) and more; the ringing of a steady run by some 10⁻⁴ of it.
+
+use super::record::{Csv, finite_or_null, read_csv};
+use crate::error::Result;
+use crate::scenario::ForceReference;
+use crate::units::Units;
+use std::path::Path;
+
+/// The least lift amplitude, over the mean drag, of a periodic flow.
+const PERIODIC_LIFT: f64 = 0.01;
+
+/// The fewest upward crossings of the lift's mean, over the run's second half, that
+/// make it periodic (two whole periods).
+const MIN_CROSSINGS: usize = 3;
+
+/// The record of `forces.csv` in `dir` (`None` if there is none), the coefficients
+/// scaled by `references` (lattice units, converted by `units`).
+pub(crate) fn force_record(
+    dir: &Path,
+    references: &[ForceReference],
+    units: &Units,
+) -> Result<Option<serde_json::Value>> {
+    let path = dir.join("forces.csv");
+    if !path.exists() {
+        return Ok(None);
+    }
+    let csv = read_csv(&path)?;
+    let mut out = Vec::new();
+    for (k, reference) in references.iter().enumerate() {
+        out.push(obstacle(&csv, k, reference, units)?);
+    }
+    Ok(Some(serde_json::Value::Array(out)))
+}
+
+/// Mean, amplitude, largest and last value of `v` over `rows`.
+fn statistics(v: &[f64], rows: std::ops::Range<usize>) -> serde_json::Value {
+    let window = &v[rows];
+    let hi = window.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let lo = window.iter().copied().fold(f64::INFINITY, f64::min);
+    serde_json::json!({
+        "mean": finite_or_null(0.5 * (hi + lo)),
+        "amplitude": finite_or_null(0.5 * (hi - lo)),
+        "max": finite_or_null(hi),
+        "final": finite_or_null(v.last().copied().unwrap_or(f64::NAN)),
+    })
+}
+
+/// The times at which `v − mean` crosses zero upwards, interpolated linearly between
+/// the rows.
+fn upward_crossings(time: &[f64], v: &[f64], mean: f64) -> Vec<(usize, f64)> {
+    (1..v.len())
+        .filter(|&n| v[n - 1] < mean && v[n] >= mean)
+        .map(|n| {
+            let f = (mean - v[n - 1]) / (v[n] - v[n - 1]);
+            (n, time[n - 1] + f * (time[n] - time[n - 1]))
+        })
+        .collect()
+}
+
+fn obstacle(
+    csv: &Csv,
+    k: usize,
+    reference: &ForceReference,
+    units: &Units,
+) -> Result<serde_json::Value> {
+    let column = |name: &str| -> Result<Vec<f64>> {
+        let c = csv.column(name)?;
+        Ok(csv.rows.iter().map(|r| r[c]).collect())
+    };
+    let time = column("time_s")?;
+    let [fx, fy, cd, cl] = [
+        column(&format!("obstacle{k}_fx_n_per_m"))?,
+        column(&format!("obstacle{k}_fy_n_per_m"))?,
+        column(&format!("obstacle{k}_cd"))?,
+        column(&format!("obstacle{k}_cl"))?,
+    ];
+    let n = time.len();
+    let second_half = n / 2..n;
+    let lift_mean = {
+        let w = &cl[second_half.clone()];
+        w.iter().sum::<f64>() / w.len().max(1) as f64
+    };
+    let crossings: Vec<(usize, f64)> = upward_crossings(
+        &time[second_half.clone()],
+        &cl[second_half.clone()],
+        lift_mean,
+    )
+    .into_iter()
+    .map(|(row, t)| (row + second_half.start, t))
+    .collect();
+    let swing = |v: &[f64]| {
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            });
+        (0.5 * (hi - lo), 0.5 * (hi + lo))
+    };
+    let (lift_amplitude, _) = swing(&cl[second_half.clone()]);
+    let (_, drag_mean) = swing(&cd[second_half.clone()]);
+    let periodic = lift_amplitude > PERIODIC_LIFT * drag_mean.abs();
+    let (rows, frequency) = match (crossings.first(), crossings.last()) {
+        (Some(&(first, t0)), Some(&(last, t1))) if periodic && crossings.len() >= MIN_CROSSINGS => {
+            (first..last, (crossings.len() - 1) as f64 / (t1 - t0))
+        }
+        _ => (n - n / 5..n, f64::NAN),
+    };
+    let diameter = units.length_si(reference.length);
+    let speed = units.velocity_si(reference.velocity);
+    Ok(serde_json::json!({
+        "obstacle": k,
+        "from_s": time.get(rows.start).copied(),
+        "to_s": time.get(rows.end.saturating_sub(1)).copied(),
+        "periodic": frequency.is_finite(),
+        "frequency_hz": finite_or_null(frequency),
+        "strouhal": finite_or_null(frequency * diameter / speed),
+        "cd": statistics(&cd, rows.clone()),
+        "cl": statistics(&cl, rows.clone()),
+        "drag_n_per_m": statistics(&fx, rows.clone()),
+        "lift_n_per_m": statistics(&fy, rows),
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A lift of 0.5 + 2 sin(2π 3 t) and a drag of 4 + cos(2π 6 t), sampled finely
+    /// after a start: the record must find 3 Hz, St = 3 D/Ū, and the means and
+    /// amplitudes of both.
+    #[test]
+    fn a_sinusoidal_lift_gives_its_frequency_mean_and_amplitude() {
+        let dir = std::env::temp_dir().join(format!("lbrmt-force-record-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut text = String::from(
+            "step,time_s,obstacle0_fx_n_per_m,obstacle0_fy_n_per_m,obstacle0_cd,obstacle0_cl\n",
+        );
+        let tau = std::f64::consts::TAU;
+        for s in 0..4000 {
+            let t = s as f64 * 1e-3;
+            let (lift, drag) = (
+                0.5 + 2.0 * (tau * 3.0 * t).sin(),
+                4.0 + (tau * 6.0 * t).cos(),
+            );
+            text += &format!("{s},{t:e},{drag:e},{lift:e},{drag:e},{lift:e}\n");
+        }
+        std::fs::write(dir.join("forces.csv"), &text).unwrap();
+        let units = Units {
+            dx: 0.01,
+            dt: 1e-3,
+            density: 1.0,
+        };
+        // D = 10 nodes = 0.1 m, Ū = 0.2 lattice = 2 m/s.
+        let reference = ForceReference {
+            velocity: 0.2,
+            length: 10.0,
+        };
+        let record = force_record(&dir, &[reference], &units).unwrap().unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        let r = &record[0];
+        let near = |v: &serde_json::Value, want: f64, tol: f64| {
+            let v = v.as_f64().unwrap();
+            assert!((v - want).abs() < tol, "{v} against {want}");
+        };
+        near(&r["frequency_hz"], 3.0, 1e-6);
+        near(&r["strouhal"], 3.0 * 0.1 / 2.0, 1e-6);
+        near(&r["cl"]["mean"], 0.5, 1e-3);
+        near(&r["cl"]["amplitude"], 2.0, 1e-3);
+        near(&r["cl"]["max"], 2.5, 1e-3);
+        near(&r["cd"]["mean"], 4.0, 1e-3);
+        near(&r["cd"]["amplitude"], 1.0, 1e-3);
+        assert_eq!(r["periodic"], true);
+    }
+}
