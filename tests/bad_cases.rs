@@ -14,6 +14,11 @@ fn edit(from: &str, to: &str) -> String {
     s.replacen(from, to, 1)
 }
 
+/// The `cylinder` preset's file with `extra` appended.
+fn cylinder_with(extra: &str) -> String {
+    lbrmt::scenario::preset("cylinder").unwrap().to_toml() + extra
+}
+
 fn refused(name: &str, text: &[u8], words: &[&str]) {
     let dir = std::env::temp_dir().join(format!("lbrmt-bad-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -227,6 +232,32 @@ fn malformed_case_files_are_refused_by_name() {
                 "left = { inlet = { mean_velocity = 0.1, profile = \"cubic\" } }\nright = { outlet = {} }",
             ),
             vec!["unknown variant `cubic`"],
+        ),
+        (
+            "obstacle-overlap",
+            cylinder_with(
+                "\n[[obstacles]]\n[obstacles.shape.disc]\ncenter = [0.27, 0.2]\nradius = 0.05\n",
+            ),
+            vec!["obstacles[0]", "obstacles[1]", "overlap"],
+        ),
+        (
+            "obstacle-outside",
+            cylinder_with(
+                "\n[[obstacles]]\n[obstacles.shape.disc]\ncenter = [2.18, 0.2]\nradius = 0.05\n",
+            ),
+            vec!["obstacles[1].shape", "inside the domain"],
+        ),
+        (
+            "obstacle-whole-domain",
+            cylinder_with("\n[[obstacles]]\nshape = \"whole_domain\"\n"),
+            vec!["obstacles[1].shape", "disc, rectangle"],
+        ),
+        (
+            "body-in-obstacle",
+            cylinder_with(
+                "\n[[bodies]]\nshear_modulus = 0.1\nbulk_modulus = 0.0\n[bodies.shape.disc]\ncenter = [0.2, 0.2]\nradius = 0.03\n",
+            ),
+            vec!["bodies[0]", "obstacles[0]", "inside the obstacle"],
         ),
         (
             // κ/G = 60: beyond the envelope's measured κ/G ≤ 50.

@@ -60,3 +60,85 @@ fn the_cylinder_at_re_20_has_schafer_and_turek_s_drag_and_lift() {
     assert!((cd - 5.58).abs() < 0.02 * 5.58, "C_D = {cd}");
     assert!((cl - 0.0107).abs() < 0.1 * 0.0107, "C_L = {cl}");
 }
+
+/// The preset `name` at `nodes` across the cylinder (Δx = 0.1 m / nodes, τ kept, so Δt
+/// falls as Δx² and the steps grow by its square), run to its end: per step from the
+/// last fifth (the midrange of C_D and C_L there, and their largest values), and the
+/// lift's period from its upward crossings of its mean over the second half.
+fn cylinder_at(name: &str, nodes: u64) -> (f64, f64, f64, f64, Option<f64>) {
+    let mut case = preset(name).unwrap();
+    let refinement = nodes / 20;
+    case.domain.dx = 0.1 / nodes as f64;
+    case.run.steps *= refinement * refinement;
+    let resolved = case.resolve().unwrap();
+    let (steps, reference, dt) = (
+        resolved.steps,
+        resolved.force_references[0],
+        resolved.units.dt,
+    );
+    let mut sim = Simulation::new(resolved.config).unwrap();
+    sim.run(steps / 2);
+    let mut series = Vec::new();
+    while sim.steps() < steps {
+        sim.run(2);
+        series.push(reference.coefficients(sim.obstacle_force(0).unwrap()));
+    }
+    let fifth = &series[series.len() * 3 / 5..];
+    let range = |c: usize| {
+        fifth
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v[c]), hi.max(v[c]))
+            })
+    };
+    let ((d_lo, d_hi), (l_lo, l_hi)) = (range(0), range(1));
+    let mean_lift = series.iter().map(|v| v[1]).sum::<f64>() / series.len() as f64;
+    let ups: Vec<usize> = (1..series.len())
+        .filter(|&n| series[n - 1][1] < mean_lift && series[n][1] >= mean_lift)
+        .collect();
+    let period = (ups.len() >= 3)
+        .then(|| 2.0 * (ups[ups.len() - 1] - ups[0]) as f64 / (ups.len() - 1) as f64 * dt);
+    (0.5 * (d_lo + d_hi), 0.5 * (l_lo + l_hi), d_hi, l_hi, period)
+}
+
+/// SPEC §10's bars for `cylinder`: C_D in [5.57, 5.59] and C_L in [0.0104, 0.0110] at
+/// 80 nodes across, converging over 20, 40 and 80 (the order from the three, printed).
+/// About 30 minutes in release on two cores; `docs/validation.md` has its figures and
+/// the `lbrmt run` commands that give the same.
+#[test]
+#[ignore]
+fn the_cylinder_at_re_20_converges_to_schafer_and_turek_s_values() {
+    let runs: Vec<(f64, f64)> = [20, 40, 80]
+        .iter()
+        .map(|&n| {
+            let (cd, cl, ..) = cylinder_at("cylinder", n);
+            eprintln!("{n} nodes across: C_D = {cd:.5}, C_L = {cl:.6}");
+            (cd, cl)
+        })
+        .collect();
+    let (cd, cl) = runs[2];
+    assert!((5.57..=5.59).contains(&cd), "C_D = {cd} at 80 nodes");
+    assert!((0.0104..=0.0110).contains(&cl), "C_L = {cl} at 80 nodes");
+    let order = ((runs[0].0 - runs[1].0) / (runs[1].0 - runs[2].0)).log2();
+    eprintln!("C_D converges at order {order:.2}");
+    assert!(order > 1.0, "C_D converges at order {order}");
+}
+
+/// SPEC §10's bars for `cylinder-re100` at 40 nodes across: St in [0.295, 0.305], C_D,max
+/// within 1 % of [3.22, 3.24], C_L,max within 3 % of [0.99, 1.01]. About 4 minutes.
+#[test]
+#[ignore]
+fn the_cylinder_at_re_100_sheds_at_schafer_and_turek_s_strouhal_number() {
+    let (_, _, cd_max, cl_max, period) = cylinder_at("cylinder-re100", 40);
+    let strouhal = 0.1 / (1.0 * period.expect("the lift oscillates"));
+    eprintln!("St = {strouhal:.4}, C_D,max = {cd_max:.4}, C_L,max = {cl_max:.4}");
+    assert!((0.295..=0.305).contains(&strouhal), "St = {strouhal}");
+    assert!(
+        (3.22 * 0.99..=3.24 * 1.01).contains(&cd_max),
+        "C_D,max = {cd_max}"
+    );
+    assert!(
+        (0.99 * 0.97..=1.01 * 1.03).contains(&cl_max),
+        "C_L,max = {cl_max}"
+    );
+}
