@@ -68,6 +68,8 @@ pub struct Config {
     pub bodies: Vec<crate::solid::Body>,
     /// Fixed rigid obstacles (SPEC §10), walls with interpolated bounce-back.
     pub obstacles: Vec<crate::obstacle::Obstacle>,
+    /// Material points of bodies whose displacement is reported (SPEC §10).
+    pub probes: Vec<crate::solid::Probe>,
     /// Gravity, a lattice acceleration: it acts on the bodies whose density differs from
     /// the fluid's as the buoyancy-corrected force λ (ρ_s/ρ_f − 1) g (SPEC §9); the
     /// fluid's own weight is absorbed into its (reduced) pressure.
@@ -110,6 +112,7 @@ impl Config {
             forcing: Forcing::Uniform([0.0, 0.0]),
             bodies: Vec::new(),
             obstacles: Vec::new(),
+            probes: Vec::new(),
             gravity: [0.0, 0.0],
             contact: crate::solid::Contact::default(),
             initial: Initial::Uniform {
@@ -225,6 +228,7 @@ impl Config {
             check_tau(&format!("materials[{k}].tau"), tau)?;
         }
         self.boundaries.validate()?;
+        crate::solid::validate_probes(&self.probes, &self.bodies)?;
         let nodes = self.nx * self.ny;
         if !self.labels.is_empty() {
             check_labels(&self.labels, nodes, self.materials.len())?;

@@ -66,5 +66,5 @@ pub use simulation::phases::{PhaseTime, phase_times};
 pub use simulation::{BodyFields, BodyMotion, Grid, Simulation};
 pub use solid::{
     ANCHOR_STIFFNESS, Anchor, Body, BodyShape, Contact, MAX_DENSITY_RATIO, MIN_DENSITY_RATIO,
-    STAR_POINTS,
+    Probe, STAR_POINTS,
 };

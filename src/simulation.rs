@@ -189,6 +189,8 @@ pub struct Simulation {
     obstacles: Option<ObstacleLinks>,
     /// The obstacles' forces, step by step, when asked for.
     force_log: ForceLog,
+    /// Material points followed.
+    probes: Vec<crate::solid::Probe>,
     /// Why the run stopped, if it did.
     failure: Option<Error>,
     steps: u64,
@@ -280,6 +282,7 @@ impl Simulation {
             labelled: Vec::new(),
             obstacles: None,
             force_log: ForceLog::default(),
+            probes: config.probes.clone(),
             failure: None,
             steps: 0,
         };
@@ -314,7 +317,18 @@ impl Simulation {
                 &config.boundaries,
             )?;
             Self::check_bodies_clear_of(&config.bodies, &cover, config.nx)?;
+            for (k, body) in config.bodies.iter().enumerate() {
+                if let Some(o) = body.clamped_to {
+                    sim.solids[k].clamp_to(o, &config.obstacles[o].shape)?;
+                }
+            }
             sim.obstacles = Some(ObstacleLinks::new(&config.obstacles, cover, shape));
+        } else if let Some(k) = config.bodies.iter().position(|b| b.clamped_to.is_some()) {
+            return Err(Error::out_of_range(
+                format!("bodies[{k}].clamped_to"),
+                config.bodies[k].clamped_to.unwrap_or_default(),
+                "there are no obstacles to clamp it to",
+            ));
         }
         sim.check_kernel()?;
         initialise(&mut sim.lattice, &sim.coefficients);
@@ -387,25 +401,52 @@ impl Simulation {
             .then(|| self.coefficients.omega[usize::from(first)]);
     }
 
-    /// Refuses a body that starts inside an obstacle: bodies are not yet clamped to one
-    /// (SPEC §10), and a free body would meet the obstacle's nodes as fluid.
+    /// Refuses a body that starts inside an obstacle other than the one it is clamped to
+    /// (a free body would meet the obstacle's nodes as fluid), and a clamped body that
+    /// does not overlap its obstacle.
     fn check_bodies_clear_of(
         bodies: &[crate::solid::Body],
         cover: &[u16],
         nx: usize,
     ) -> Result<()> {
+        let obstacles = usize::from(cover.iter().copied().max().unwrap_or(0));
         for (k, body) in bodies.iter().enumerate() {
             let shape = crate::solid::shape::PreparedShape::new(&body.shape);
-            let hit = cover.iter().enumerate().find(|&(n, &c)| {
+            let inside = |n: usize| {
                 let at = crate::obstacle::node_position(n % nx, n / nx);
-                c != 0 && shape.as_ref().is_none_or(|s| s.signed_distance(at) < 0.0)
-            });
+                shape.as_ref().is_none_or(|s| s.signed_distance(at) < 0.0)
+            };
+            let own = body.clamped_to.map(|o| o + 1);
+            if let Some(o) = body.clamped_to {
+                if o >= obstacles {
+                    return Err(Error::out_of_range(
+                        format!("bodies[{k}].clamped_to"),
+                        o,
+                        format!("must name one of the {obstacles} obstacles (from 0)"),
+                    ));
+                }
+                let reaches = cover
+                    .iter()
+                    .enumerate()
+                    .any(|(n, &c)| usize::from(c) == o + 1 && inside(n));
+                if !reaches {
+                    return Err(Error::Conflict {
+                        first: format!("bodies[{k}].clamped_to = {o}"),
+                        second: format!("obstacles[{o}]"),
+                        why: "the body does not overlap the obstacle it is clamped to: it must reach into it by a node or more".into(),
+                    });
+                }
+            }
+            let hit = cover
+                .iter()
+                .enumerate()
+                .find(|&(n, &c)| c != 0 && Some(usize::from(c)) != own && inside(n));
             if let Some((n, &c)) = hit {
                 return Err(Error::Conflict {
                     first: format!("bodies[{k}]"),
                     second: format!("obstacles[{}]", c - 1),
                     why: format!(
-                        "the body starts inside the obstacle at node ({}, {}); a body must start clear of every obstacle",
+                        "the body starts inside the obstacle at node ({}, {}); a body must start clear of every obstacle but the one it is clamped to",
                         n % nx,
                         n / nx
                     ),
@@ -812,10 +853,33 @@ impl Simulation {
         self.obstacles.as_ref().map_or(0, ObstacleLinks::count)
     }
 
-    /// The force on obstacle `k` during the last step, by momentum exchange (SPEC §10),
-    /// lattice units (force per unit depth); `None` for no such obstacle.
+    /// The force the fluid exerted during the last step on obstacle `k` and the bodies
+    /// clamped to it (SPEC §10), lattice units (force per unit depth): the momentum
+    /// exchanged over the obstacle's links plus the force the clamped bodies' stress
+    /// passed to it (which is what the fluid pushed into them, a momentum balance);
+    /// `None` for no such obstacle.
     pub fn obstacle_force(&self, k: usize) -> Option<[f64; 2]> {
-        self.obstacles.as_ref()?.force(k)
+        let mut f = self.obstacles.as_ref()?.force(k)?;
+        for w in self.solids.iter().filter(|w| w.clamped_to() == Some(k)) {
+            let r = w.clamp_reaction(self.steps).unwrap_or([f64::NAN; 2]);
+            f[0] += r[0];
+            f[1] += r[1];
+        }
+        Some(f)
+    }
+
+    /// The probes.
+    pub fn probe_count(&self) -> usize {
+        self.probes.len()
+    }
+
+    /// The displacement x − X of probe `k`'s material point now (lattice units): x where
+    /// the body's ξ(x) = X. NaN if the point cannot be followed (it left the band);
+    /// `None` for no such probe.
+    pub fn probe_displacement(&self, k: usize) -> Option<[f64; 2]> {
+        let p = self.probes.get(k)?;
+        let at = self.solids.get(p.body)?.material_point(p.point);
+        Some(at.map_or([f64::NAN; 2], |x| [x[0] - p.point[0], x[1] - p.point[1]]))
     }
 
     /// Whether node (i, j) lies inside an obstacle (there ρ reads 1 and u 0); false

@@ -253,6 +253,27 @@ fn malformed_case_files_are_refused_by_name() {
             vec!["obstacles[1].shape", "disc, rectangle"],
         ),
         (
+            "clamped-apart",
+            cylinder_with(
+                "\n[[bodies]]\nshear_modulus = 0.1\nbulk_modulus = 0.0\nclamped_to = 0\n[bodies.shape.disc]\ncenter = [1.0, 0.2]\nradius = 0.03\n",
+            ),
+            vec!["bodies[0].clamped_to = 0", "does not overlap"],
+        ),
+        (
+            "clamped-to-nothing",
+            cylinder_with(
+                "\n[[bodies]]\nshear_modulus = 0.1\nbulk_modulus = 0.0\nclamped_to = 3\n[bodies.shape.disc]\ncenter = [1.0, 0.2]\nradius = 0.03\n",
+            ),
+            vec!["bodies[0].clamped_to = 3", "one of the 1 obstacles"],
+        ),
+        (
+            "probe-outside",
+            cylinder_with(
+                "\n[[bodies]]\nshear_modulus = 0.1\nbulk_modulus = 0.0\n[bodies.shape.disc]\ncenter = [1.0, 0.2]\nradius = 0.03\n[[probes]]\npoint = [1.5, 0.2]\n",
+            ),
+            vec!["probes[0].point", "bodies[0]"],
+        ),
+        (
             "body-in-obstacle",
             cylinder_with(
                 "\n[[bodies]]\nshear_modulus = 0.1\nbulk_modulus = 0.0\n[bodies.shape.disc]\ncenter = [0.2, 0.2]\nradius = 0.03\n",

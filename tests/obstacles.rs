@@ -142,3 +142,103 @@ fn the_cylinder_at_re_100_sheds_at_schafer_and_turek_s_strouhal_number() {
         "C_L,max = {cl_max}"
     );
 }
+
+/// A channel 60 nodes wide between a parabolic inlet (Ū = 0.001) and an outlet, τ = 1,
+/// with a cylinder of D = 12 on its centre line and, clamped to it, a soft beam
+/// (G = 0.02, κ = 5G) 8 nodes thick reaching 40 nodes from the cylinder's centre, its
+/// tip followed by a probe. At this Reynolds number (0.07) the viscous stress on the
+/// beam, some 2e-4, stretches it by about a per cent.
+fn cylinder_and_beam() -> Simulation {
+    let (nx, ny, mean) = (240usize, 60usize, 0.001);
+    let mut config = Config::new(nx, ny, 1.0);
+    config.boundaries = Boundaries::open_channel(mean);
+    config.obstacles = vec![Obstacle::new(BodyShape::Disc {
+        center: [50.0, 30.0],
+        radius: 6.0,
+    })];
+    let mut beam = lbrmt::Body::whole_domain(0.02, 0.1);
+    beam.shape = BodyShape::Rectangle {
+        center: [70.0, 30.0],
+        width: 40.0,
+        height: 8.0,
+    };
+    beam.clamped_to = Some(0);
+    config.bodies = vec![beam];
+    config.probes = vec![lbrmt::Probe {
+        body: 0,
+        point: [90.0, 30.0],
+    }];
+    Simulation::new(config).unwrap()
+}
+
+/// The momentum the populations carry into the box `[x0, x1) × [y0, y1)` in one
+/// streaming step, from the post-collision populations.
+fn momentum_into(sim: &Simulation, [x0, x1, y0, y1]: [isize; 4]) -> [f64; 2] {
+    let inside = |i: isize, j: isize| (x0..x1).contains(&i) && (y0..y1).contains(&j);
+    let (cx, cy) = (lbrmt_kernels::d2q9::CX, lbrmt_kernels::d2q9::CY);
+    let mut flux = [0.0; 2];
+    for q in 1..9 {
+        let f = sim.population(q).unwrap();
+        for j in 0..sim.ny() as isize {
+            for i in 0..sim.nx() as isize {
+                let (to_i, to_j) = (i + cx[q] as isize, j + cy[q] as isize);
+                let sign = match (inside(i, j), inside(to_i, to_j)) {
+                    (false, true) => 1.0,
+                    (true, false) => -1.0,
+                    _ => continue,
+                };
+                let v = sign * f.at(i as usize, j as usize);
+                flux[0] += v * f64::from(cx[q]);
+                flux[1] += v * f64::from(cy[q]);
+            }
+        }
+    }
+    flux
+}
+
+/// The force on a structure with a clamped body is the obstacle's momentum exchange
+/// plus what the body's stress passes to it (SPEC §10). In the steady state it must be
+/// the momentum the populations carry into a box around the structure (an independent
+/// balance: nothing else inside takes any), to 1e-4 of the drag; the lift is zero by
+/// symmetry; the tip starts where it is and moves downstream, by less than a node.
+/// Some 20 s in release.
+#[test]
+fn the_force_on_a_clamped_beam_balances_the_momentum_flowing_in() {
+    let mut sim = cylinder_and_beam();
+    assert_eq!(sim.probe_displacement(0), Some([0.0, 0.0]));
+    sim.run(30_000);
+    assert!(sim.failure().is_none(), "{:?}", sim.failure());
+    // Averaged over what is left of the channel's sound waves (their period is some
+    // 4 × 240 / c_s = 1 660 steps).
+    let (mut drag, mut lift, mut flux) = (0.0, 0.0, [0.0; 2]);
+    let samples = 200;
+    for _ in 0..samples {
+        sim.run(20);
+        let f = sim.obstacle_force(0).unwrap();
+        let m = momentum_into(&sim, [30, 110, 12, 48]);
+        drag += f[0] / samples as f64;
+        lift += f[1] / samples as f64;
+        flux[0] += m[0] / samples as f64;
+        flux[1] += m[1] / samples as f64;
+    }
+    assert!(
+        (drag - flux[0]).abs() < 1e-4 * drag,
+        "drag {drag:e} against the momentum flowing in {:e}",
+        flux[0]
+    );
+    assert!(
+        (lift - flux[1]).abs() < 1e-4 * drag,
+        "lift {lift:e} against {:e}",
+        flux[1]
+    );
+    assert!(lift.abs() < 1e-3 * drag, "lift {lift:e}");
+    let tip = sim.probe_displacement(0).unwrap();
+    eprintln!(
+        "drag {drag:e}, momentum in {:e}, tip displacement {tip:?}",
+        flux[0]
+    );
+    assert!(
+        tip[0] > 0.0 && tip[0] < 1.0 && tip[1].abs() < 1e-3,
+        "tip moved by {tip:?}"
+    );
+}

@@ -2,7 +2,7 @@
 //! `diagnostics.csv`, `case.toml` and `summary.json`, in a run directory that is never
 //! overwritten without `force`.
 
-mod force_record;
+mod history_record;
 pub(crate) mod image;
 pub mod plot;
 mod record;
@@ -172,8 +172,9 @@ pub fn diagnostics_row(
     );
     let now: Vec<[f64; 2]> = (0..forces.len())
         .map(|k| sim.obstacle_force(k).unwrap_or([f64::NAN; 2]))
+        .chain((0..sim.probe_count()).filter_map(|k| sim.probe_displacement(k)))
         .collect();
-    row += &force_columns(&now, forces, units);
+    row += &history_values(&now, forces, units);
     let motions: Vec<_> = (0..sim.body_count())
         .filter_map(|b| sim.body_motion(b))
         .collect();
@@ -227,16 +228,12 @@ pub fn diagnostics_row(
 /// least gaps, and each body's row is in `bodies.csv`.
 pub const MAX_BODY_COLUMNS: usize = 8;
 
-/// The header of `diagnostics.csv` for `obstacles` obstacles and `bodies` bodies.
-pub fn diagnostics_header(obstacles: usize, bodies: usize) -> String {
+/// The header of `diagnostics.csv` for `obstacles` obstacles, `probes` probes and
+/// `bodies` bodies.
+pub fn diagnostics_header(obstacles: usize, probes: usize, bodies: usize) -> String {
     let mut h =
         String::from("step,time_s,mass_kg_per_m,kinetic_energy_j_per_m,max_speed_m_s,max_mach");
-    for k in 0..obstacles {
-        let _ = write!(
-            h,
-            ",obstacle{k}_fx_n_per_m,obstacle{k}_fy_n_per_m,obstacle{k}_cd,obstacle{k}_cl"
-        );
-    }
+    h += &history_columns(obstacles, probes);
     if bodies > 0 {
         h += ",min_gap_bodies_m,min_gap_walls_m";
     }
@@ -305,28 +302,39 @@ pub struct RunOutput {
     csv: std::io::BufWriter<std::fs::File>,
     /// `bodies.csv`, when there are bodies.
     bodies_csv: Option<std::io::BufWriter<std::fs::File>>,
-    /// `forces.csv`, when there are obstacles, and the last step it has.
-    forces_csv: Option<(std::io::BufWriter<std::fs::File>, u64)>,
+    /// `history.csv`, when there are obstacles or probes, and the last step it has.
+    history_csv: Option<(std::io::BufWriter<std::fs::File>, u64)>,
     grid_spacing: f64,
 }
 
-/// The header of `forces.csv` for `obstacles` obstacles: their forces step by step
-/// (every step the simulation logs, [`Simulation::log_obstacle_forces`]).
-pub fn forces_header(obstacles: usize) -> String {
-    let mut h = String::from("step,time_s");
+/// The columns of `obstacles` obstacles' forces and `probes` probes' displacements.
+fn history_columns(obstacles: usize, probes: usize) -> String {
+    let mut h = String::new();
     for k in 0..obstacles {
         let _ = write!(
             h,
             ",obstacle{k}_fx_n_per_m,obstacle{k}_fy_n_per_m,obstacle{k}_cd,obstacle{k}_cl"
         );
     }
+    for k in 0..probes {
+        let _ = write!(h, ",probe{k}_ux_m,probe{k}_uy_m");
+    }
     h
 }
 
-/// The force columns of obstacle forces `forces` (lattice units): per obstacle, F_x and
-/// F_y in N/m, C_D and C_L.
-fn force_columns(forces: &[[f64; 2]], references: &[ForceReference], units: &Units) -> String {
+/// The header of `history.csv` for `obstacles` obstacles and `probes` probes: their
+/// forces and displacements step by step (every step the simulation logs,
+/// [`Simulation::log_history`]).
+pub fn history_header(obstacles: usize, probes: usize) -> String {
+    format!("step,time_s{}", history_columns(obstacles, probes))
+}
+
+/// The values of [`history_columns`] from `values` (lattice units: the obstacles' forces,
+/// then the probes' displacements): per obstacle F_x and F_y in N/m, C_D and C_L; per
+/// probe its displacement in m.
+fn history_values(values: &[[f64; 2]], references: &[ForceReference], units: &Units) -> String {
     let mut row = String::new();
+    let (forces, probes) = values.split_at(references.len().min(values.len()));
     for (f, reference) in forces.iter().zip(references) {
         let [cd, cl] = reference.coefficients(*f);
         let _ = write!(
@@ -334,6 +342,14 @@ fn force_columns(forces: &[[f64; 2]], references: &[ForceReference], units: &Uni
             ",{:e},{:e},{cd:e},{cl:e}",
             units.force_per_length_si(f[0]),
             units.force_per_length_si(f[1])
+        );
+    }
+    for u in probes {
+        let _ = write!(
+            row,
+            ",{:e},{:e}",
+            units.length_si(u[0]),
+            units.length_si(u[1])
         );
     }
     row
@@ -382,6 +398,7 @@ impl RunOutput {
     ) -> Result<Self> {
         let (units, bodies) = (resolved.units, resolved.config.bodies.len());
         let forces = resolved.force_references.clone();
+        let probes = resolved.config.probes.len();
         if dir.exists() {
             let empty = std::fs::read_dir(dir)
                 .map_err(|e| output_error(dir, e))?
@@ -398,18 +415,18 @@ impl RunOutput {
         std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
         let case = dir.join("case.toml");
         std::fs::write(&case, case_toml).map_err(|e| output_error(&case, e))?;
-        let header = diagnostics_header(forces.len(), bodies);
+        let header = diagnostics_header(forces.len(), probes, bodies);
         let csv = create_csv(&dir.join("diagnostics.csv"), &header)?;
         let bodies_csv = if bodies > 0 {
             Some(create_csv(&dir.join("bodies.csv"), BODIES_HEADER)?)
         } else {
             None
         };
-        let forces_csv = if forces.is_empty() {
+        let history_csv = if forces.is_empty() && probes == 0 {
             None
         } else {
-            let header = forces_header(forces.len());
-            Some((create_csv(&dir.join("forces.csv"), &header)?, 0))
+            let header = history_header(forces.len(), probes);
+            Some((create_csv(&dir.join("history.csv"), &header)?, 0))
         };
         Ok(RunOutput {
             dir: dir.to_path_buf(),
@@ -418,7 +435,7 @@ impl RunOutput {
             frames: Vec::new(),
             csv,
             bodies_csv,
-            forces_csv,
+            history_csv,
             grid_spacing,
         })
     }
@@ -429,6 +446,7 @@ impl RunOutput {
     pub fn reopen(dir: &Path, resolved: &Resolved, grid_spacing: f64, step: u64) -> Result<Self> {
         let (units, bodies) = (resolved.units, resolved.config.bodies.len());
         let forces = resolved.force_references.clone();
+        let probes = resolved.config.probes.len();
         let pvd = dir.join("frames.pvd");
         let text = std::fs::read_to_string(&pvd).map_err(|e| output_error(&pvd, e))?;
         let attr = |line: &str, key: &str| -> Option<String> {
@@ -454,7 +472,7 @@ impl RunOutput {
         }
         let csv = truncate_csv(
             &dir.join("diagnostics.csv"),
-            &diagnostics_header(forces.len(), bodies),
+            &diagnostics_header(forces.len(), probes, bodies),
             step,
         )?;
         let bodies_csv = if bodies > 0 {
@@ -462,11 +480,11 @@ impl RunOutput {
         } else {
             None
         };
-        let forces_csv = if forces.is_empty() {
+        let history_csv = if forces.is_empty() && probes == 0 {
             None
         } else {
-            let header = forces_header(forces.len());
-            Some((truncate_csv(&dir.join("forces.csv"), &header, step)?, step))
+            let header = history_header(forces.len(), probes);
+            Some((truncate_csv(&dir.join("history.csv"), &header, step)?, step))
         };
         Ok(RunOutput {
             dir: dir.to_path_buf(),
@@ -475,7 +493,7 @@ impl RunOutput {
             frames,
             csv,
             bodies_csv,
-            forces_csv,
+            history_csv,
             grid_spacing,
         })
     }
@@ -603,16 +621,16 @@ impl RunOutput {
                 .and_then(|()| out.flush())
                 .map_err(|e| output_error(&path, e))?;
         }
-        if let Some((out, written)) = &mut self.forces_csv {
-            let path = self.dir.join("forces.csv");
+        if let Some((out, written)) = &mut self.history_csv {
+            let path = self.dir.join("history.csv");
             let mut text = String::new();
             let after = *written;
-            for (step, forces) in sim.obstacle_force_log().filter(|&(s, _)| s > after) {
+            for (step, values) in sim.history().filter(|&(s, _)| s > after) {
                 let time = self.units.time_si(step as f64);
                 let _ = writeln!(
                     text,
                     "{step},{time:e}{}",
-                    force_columns(forces, &self.forces, &self.units)
+                    history_values(values, &self.forces, &self.units)
                 );
                 *written = step;
             }

@@ -13,14 +13,14 @@ use std::path::Path;
 /// distortion, and at the last frame the mean height, against `gravity`, of the bodies
 /// heavier and lighter than the fluid of `density` (kg/m³). Per body as well when there
 /// are at most [`super::MAX_BODY_COLUMNS`].
-/// With obstacles, `forces.csv`'s record too ([`super::force_record`]), scaled by
-/// `forces` and `units`.
+/// With obstacles or probes, `history.csv`'s record too, its forces scaled by `forces`
+/// and `units`.
 pub fn record(
     dir: &Path,
     viscosity: f64,
     density: f64,
     gravity: [f64; 2],
-    (forces, units): (&[ForceReference], &Units),
+    (forces, probes, units): (&[ForceReference], usize, &Units),
 ) -> Result<serde_json::Value> {
     let mut out = serde_json::Map::new();
     let diagnostics = read_csv(&dir.join("diagnostics.csv"))?;
@@ -31,8 +31,8 @@ pub fn record(
             finite_or_null(last[mass] / first[mass] - 1.0),
         );
     }
-    if let Some(obstacles) = super::force_record::force_record(dir, forces, units)? {
-        out.insert("obstacles".into(), obstacles);
+    if let Some(history) = super::history_record::history_record(dir, forces, probes, units)? {
+        out.insert("history".into(), history);
     }
     let path = dir.join("bodies.csv");
     if path.exists() {
@@ -156,6 +156,12 @@ pub(super) struct Csv {
 }
 
 impl Csv {
+    /// The values of column `name`, row by row.
+    pub(super) fn values(&self, name: &str) -> Result<Vec<f64>> {
+        let c = self.column(name)?;
+        Ok(self.rows.iter().map(|r| r[c]).collect())
+    }
+
     pub(super) fn column(&self, name: &str) -> Result<usize> {
         self.header
             .iter()
@@ -229,7 +235,7 @@ mod tests {
             dt: 1e-3,
             density: 1000.0,
         };
-        let record = record(&dir, 1e-3, 1000.0, [0.0, -9.81], (&[], &units)).unwrap();
+        let record = record(&dir, 1e-3, 1000.0, [0.0, -9.81], (&[], 0, &units)).unwrap();
         std::fs::remove_dir_all(&dir).ok();
         let close = |v: &serde_json::Value, expect: f64| {
             let v = v.as_f64().unwrap();

@@ -46,6 +46,9 @@ pub struct Case {
     /// reported in `diagnostics.csv`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub obstacles: Vec<ObstacleSpec>,
+    /// Material points of bodies whose displacement the run reports (`history.csv`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub probes: Vec<ProbeSpec>,
     /// The contact forces between bodies and with walls (SPEC §9); default: on between
     /// bodies, on at walls when there is gravity.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -235,6 +238,17 @@ pub struct ObstacleSpec {
     pub reference_length: Option<f64>,
 }
 
+/// A material point of a body, followed through its reference map.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSpec {
+    /// The body (index into `bodies`, from 0); default 0.
+    #[serde(default)]
+    pub body: usize,
+    /// The point's reference position, m: in the body or on its boundary.
+    pub point: [f64; 2],
+}
+
 /// An anchor turning the body's core (SPEC §4): θ(t) = A (1 − cos(2π t / T)) about the
 /// shape's centre.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -271,6 +285,10 @@ pub struct BodySpec {
     /// An anchor at the shape's centre.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub anchor: Option<AnchorSpec>,
+    /// The obstacle (index into `obstacles`, from 0) the body is clamped to: it must
+    /// reach into it, and keeps d = 0 there (SPEC §10).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clamped_to: Option<usize>,
 }
 
 /// A lattice of equal discs: `counts[0] × counts[1]` of them, the first centred at

@@ -42,6 +42,7 @@ fn stiff_disc(center: [f64; 2], radius: f64, shear_modulus: f64, density: f64) -
         tau: Some(1.0),
         band_layers: None,
         anchor: None,
+        clamped_to: None,
     }
 }
 
@@ -78,6 +79,7 @@ fn channel(name: &str, steps: u64) -> Case {
         bodies: Vec::new(),
         body_arrays: Vec::new(),
         obstacles: Vec::new(),
+        probes: Vec::new(),
         contact: None,
         run: RunSpec { steps, every: 500 },
     }
@@ -116,6 +118,7 @@ fn cylinder_channel(name: &str, mean_velocity: f64, ramp: f64, tau: f64, steps: 
         },
         bodies: Vec::new(),
         body_arrays: Vec::new(),
+        probes: Vec::new(),
         obstacles: vec![ObstacleSpec {
             shape: ShapeSpec::Disc {
                 center: [0.2, 0.2],
@@ -148,6 +151,7 @@ fn rotor_body(center: [f64; 2], amplitude: f64) -> BodySpec {
             amplitude,
             period: 80.0,
         }),
+        clamped_to: None,
     }
 }
 
@@ -187,6 +191,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 bodies: Vec::new(),
                 body_arrays: Vec::new(),
                 obstacles: Vec::new(),
+                probes: Vec::new(),
                 contact: None,
                 run: RunSpec {
                     steps: 20_000,
@@ -211,6 +216,7 @@ pub fn preset(name: &str) -> Result<Case> {
             bodies: Vec::new(),
             body_arrays: Vec::new(),
             obstacles: Vec::new(),
+            probes: Vec::new(),
             contact: None,
             run: RunSpec {
                 steps: 5000,
@@ -242,9 +248,11 @@ pub fn preset(name: &str) -> Result<Case> {
                 tau: None,
                 band_layers: None,
                 anchor: None,
+                clamped_to: None,
             }],
             body_arrays: Vec::new(),
             obstacles: Vec::new(),
+            probes: Vec::new(),
             contact: None,
             run: RunSpec {
                 steps: 641,
@@ -268,6 +276,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 tau: None,
                 band_layers: None,
                 anchor: None,
+                clamped_to: None,
             }];
             case
         }
@@ -323,9 +332,11 @@ pub fn preset(name: &str) -> Result<Case> {
                 tau: None,
                 band_layers: None,
                 anchor: None,
+                clamped_to: None,
             }],
             body_arrays: Vec::new(),
             obstacles: Vec::new(),
+            probes: Vec::new(),
             contact: None,
             run: RunSpec {
                 steps: 40_000,
@@ -354,6 +365,7 @@ pub fn preset(name: &str) -> Result<Case> {
             bodies: vec![stiff_disc([0.01, 0.04], 0.00125, 460.0, 1250.0)],
             body_arrays: Vec::new(),
             obstacles: Vec::new(),
+            probes: Vec::new(),
             contact: None,
             run: RunSpec {
                 steps: 9600,
@@ -384,6 +396,7 @@ pub fn preset(name: &str) -> Result<Case> {
             ],
             body_arrays: Vec::new(),
             obstacles: Vec::new(),
+            probes: Vec::new(),
             contact: None,
             run: RunSpec {
                 steps: 57_600,
@@ -430,6 +443,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 bodies: Vec::new(),
                 body_arrays: vec![array(first, 830.0), array(first + 5.0 * pitch, 1250.0)],
                 obstacles: Vec::new(),
+                probes: Vec::new(),
                 contact: None,
                 run: RunSpec {
                     steps: 50_000,

@@ -406,6 +406,7 @@ impl Case {
                     period: units.time(positive(&name("anchor.period"), a.period)?),
                 });
             }
+            body.clamped_to = b.clamped_to;
             if let InitialSpec::ShearWave {
                 displacement_amplitude,
             } = self.flow.initial
@@ -466,6 +467,14 @@ impl Case {
             return Err(Error::out_of_range("run.every", 0, "must be at least 1"));
         }
         let force_references = self.obstacles(&mut config, &units, u_scale)?;
+        config.probes = self
+            .probes
+            .iter()
+            .map(|p| crate::solid::Probe {
+                body: p.body,
+                point: [units.length(p.point[0]), units.length(p.point[1])],
+            })
+            .collect();
         config.validate()?;
         Ok(Resolved {
             config,
@@ -606,6 +615,7 @@ impl Case {
                             tau: array.tau,
                             band_layers: array.band_layers,
                             anchor: None,
+                            clamped_to: None,
                         },
                     ));
                 }

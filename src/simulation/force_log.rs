@@ -1,11 +1,11 @@
-//! The obstacles' forces step by step, kept for the run's outputs (`forces.csv`): a
-//! frame every few thousand steps is too coarse for a shedding period or for the mean
-//! of a force that rings with the channel's sound waves.
+//! The obstacles' forces and the probes' displacements step by step, kept for the run's
+//! outputs (`history.csv`): a frame every few thousand steps is too coarse for a
+//! shedding period or for the mean of a force that rings with the channel's sound waves.
 
 use super::*;
 
-/// The force on every obstacle at every `every`-th step, the latest [`FORCE_LOG_LIMIT`]
-/// entries.
+/// The force on every obstacle, then every probe's displacement, at every `every`-th
+/// step: the latest [`FORCE_LOG_LIMIT`] entries.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ForceLog {
     every: u64,
@@ -17,34 +17,40 @@ pub(crate) struct ForceLog {
 pub const FORCE_LOG_LIMIT: usize = 1 << 20;
 
 impl Simulation {
-    /// Logs the obstacles' forces every `every` steps from now on (0: stop), for
-    /// [`Simulation::obstacle_force_log`].
-    pub fn log_obstacle_forces(&mut self, every: u64) {
+    /// Logs the obstacles' forces ([`Simulation::obstacle_force`]) and the probes'
+    /// displacements ([`Simulation::probe_displacement`]) every `every` steps from now on
+    /// (0: stop), for [`Simulation::history`].
+    pub fn log_history(&mut self, every: u64) {
         self.force_log.every = every;
     }
 
-    /// The logged forces: (step, the force on each obstacle at that step, lattice units),
-    /// oldest first.
-    pub fn obstacle_force_log(&self) -> impl Iterator<Item = (u64, &[[f64; 2]])> {
+    /// The logged steps, oldest first: (step, the force on each obstacle, then the
+    /// displacement of each probe, at that step; lattice units).
+    pub fn history(&self) -> impl Iterator<Item = (u64, &[[f64; 2]])> {
         self.force_log
             .entries
             .iter()
             .map(|(s, f)| (*s, f.as_slice()))
     }
 
-    /// Counts a step done, and logs the obstacles' forces if it is one to log.
+    /// Counts a step done, and logs it if it is one to log.
     pub(super) fn step_done(&mut self) {
         self.steps += 1;
-        let log = &mut self.force_log;
-        if log.every == 0 || !self.steps.is_multiple_of(log.every) {
+        let every = self.force_log.every;
+        if every == 0 || !self.steps.is_multiple_of(every) {
             return;
         }
-        if let Some(links) = &self.obstacles {
-            if log.entries.len() == FORCE_LOG_LIMIT {
-                log.entries.pop_front();
-            }
-            let forces = (0..links.count()).filter_map(|k| links.force(k)).collect();
-            log.entries.push_back((self.steps, forces));
+        let forces: Vec<[f64; 2]> = (0..self.obstacle_count())
+            .filter_map(|k| self.obstacle_force(k))
+            .chain((0..self.probe_count()).filter_map(|k| self.probe_displacement(k)))
+            .collect();
+        if forces.is_empty() {
+            return;
         }
+        let log = &mut self.force_log;
+        if log.entries.len() == FORCE_LOG_LIMIT {
+            log.entries.pop_front();
+        }
+        log.entries.push_back((self.steps, forces));
     }
 }

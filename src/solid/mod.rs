@@ -98,6 +98,9 @@ pub struct Body {
     pub band_layers: Option<u8>,
     /// An anchor (rotors); `None` for a free body.
     pub anchor: Option<Anchor>,
+    /// The obstacle (index into [`crate::Config::obstacles`]) the body is clamped to:
+    /// d = 0 wherever the body overlaps it (SPEC §10); `None` for a free body.
+    pub clamped_to: Option<usize>,
 }
 
 impl Body {
@@ -115,8 +118,52 @@ impl Body {
             filter_velocity: true,
             band_layers: None,
             anchor: None,
+            clamped_to: None,
         }
     }
+}
+
+/// A material point of a body whose displacement a run reports (SPEC §10: the tip of
+/// Turek–Hron's beam).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Probe {
+    /// The body (index into [`crate::Config::bodies`]).
+    pub body: usize,
+    /// The point's reference position X, lattice units: inside the body or on its
+    /// boundary.
+    pub point: [f64; 2],
+}
+
+/// How far outside its body's reference shape a probe may lie (nodes): a point on the
+/// boundary, such as a beam's tip, within rounding.
+const PROBE_OUTSIDE: f64 = 0.5;
+
+/// Checks the probes against the bodies.
+pub(crate) fn validate_probes(probes: &[Probe], bodies: &[Body]) -> Result<()> {
+    for (k, p) in probes.iter().enumerate() {
+        let Some(body) = bodies.get(p.body) else {
+            return Err(Error::out_of_range(
+                format!("probes[{k}].body"),
+                p.body,
+                format!("must name one of the {} bodies (from 0)", bodies.len()),
+            ));
+        };
+        let phi = body.shape.signed_distance(p.point).unwrap_or(0.0);
+        if !(p.point.iter().all(|v| v.is_finite()) && phi <= PROBE_OUTSIDE) {
+            return Err(Error::out_of_range(
+                format!("probes[{k}].point"),
+                format!(
+                    "[{}, {}] ({phi:.3} nodes outside the body)",
+                    p.point[0], p.point[1]
+                ),
+                format!(
+                    "must lie in bodies[{}] or within {PROBE_OUTSIDE} nodes of its boundary",
+                    p.body
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The most bodies a configuration may hold.

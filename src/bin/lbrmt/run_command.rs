@@ -103,9 +103,9 @@ fn timestamp() -> String {
 /// `checkpoint.prev` until a new one is complete).
 pub const CHECKPOINT: &str = "checkpoint.bin";
 
-/// About this many rows of `forces.csv` over a run: some 20 per shedding period of
+/// About this many rows of `history.csv` over a run: some 20 per shedding period of
 /// `cylinder-re100` at its resolution, and a few MB.
-const FORCE_ROWS: u64 = 50_000;
+const HISTORY_ROWS: u64 = 50_000;
 
 /// How a run proceeds, saved in its checkpoints.
 struct Plan {
@@ -320,8 +320,8 @@ fn drive(sim: &mut Simulation, out: &mut RunOutput, plan: &Plan) -> Result<(), S
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
     let first = sim.steps();
-    // `forces.csv`: at most some 50 000 rows over the whole run, whatever its resumes.
-    sim.log_obstacle_forces((plan.end / FORCE_ROWS).max(1));
+    // `history.csv`: at most some 50 000 rows over the whole run, whatever its resumes.
+    sim.log_history((plan.end / HISTORY_ROWS).max(1));
     let bar = if std::io::stderr().is_terminal() {
         let bar = ProgressBar::new(plan.end);
         bar.set_position(first);
@@ -393,7 +393,11 @@ fn drive(sim: &mut Simulation, out: &mut RunOutput, plan: &Plan) -> Result<(), S
         viscosity,
         units.density,
         plan.resolved.config.gravity,
-        (&plan.resolved.force_references, units),
+        (
+            &plan.resolved.force_references,
+            plan.resolved.config.probes.len(),
+            units,
+        ),
     )
     .map_err(|e| e.to_string())?;
     let summary = serde_json::json!({

@@ -98,6 +98,9 @@ impl WindowedBody {
         })
         .map_err(|node| self.face_error(node));
         self.work = work;
+        if result.is_ok() {
+            self.record_reaction(domain, time as u64);
+        }
         result
     }
 

@@ -11,10 +11,12 @@
 #![allow(clippy::needless_range_loop)]
 
 mod checkpoint;
+mod clamp;
 mod contact;
 mod diagnostics;
 mod force;
 mod motion;
+mod probe;
 mod scatter;
 mod velocity;
 
@@ -167,6 +169,8 @@ pub(crate) struct WindowedBody {
     layer: Vec<u8>,
     /// u^(n−1) at the window and its ring, remembered for the mid-step velocity.
     previous_u: [Vec<f64>; 2],
+    /// The obstacle the body is clamped to, if any.
+    clamp: Option<clamp::Clamp>,
     /// Scratch arrays of a step, kept to spare allocations.
     work: Work,
 }
@@ -311,6 +315,7 @@ impl WindowedBody {
             phi: vec![f64::INFINITY; nodes],
             layer: vec![NO_LAYER; nodes],
             previous_u: [Vec::new(), Vec::new()],
+            clamp: None,
             work: Work::default(),
         };
         w.find_walls(domain);

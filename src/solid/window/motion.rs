@@ -189,8 +189,12 @@ impl WindowedBody {
                 LAST_ADVECTED_LAYER,
             )
         });
+        // Before the band, so that its fits see the clamp, and after it, so that the band
+        // nodes in the obstacle are held too: the obstacle is rigid, ξ = x all over it.
+        self.hold_clamp(domain);
         self.refresh_images();
         self.extrapolate()?;
+        self.hold_clamp(domain);
         timed(Phase::Follow, || self.follow(domain));
         Ok(())
     }

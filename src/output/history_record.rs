@@ -1,5 +1,5 @@
-//! What `forces.csv` tells at a run's end, for `summary.json`: per obstacle, its drag
-//! and lift as Turek & Hron (2006) report them: over the last whole periods of the
+//! What `history.csv` tells at a run's end, for `summary.json`: per obstacle its drag
+//! and lift, per probe its displacement, as Turek & Hron (2006) report them: over the last whole periods of the
 //! lift, mean = (max + min)/2, amplitude = (max − min)/2, the frequency from the
 //! period; for a steady flow the same over the run's last fifth (where what is left of
 //! the start rings with the channel's sound waves, whose midrange is the steady value).
@@ -20,23 +20,68 @@ const PERIODIC_LIFT: f64 = 0.01;
 /// make it periodic (two whole periods).
 const MIN_CROSSINGS: usize = 3;
 
-/// The record of `forces.csv` in `dir` (`None` if there is none), the coefficients
-/// scaled by `references` (lattice units, converted by `units`).
-pub(crate) fn force_record(
+/// The record of `history.csv` in `dir` (`None` if there is none): `obstacles`, one
+/// per force reference in `references` (lattice units, converted by `units`), and
+/// `probes`, one per probe of the `probes`. The probes are taken over the window of the
+/// first obstacle's lift (whole periods, or the last fifth), or without obstacles over
+/// the last fifth.
+pub(crate) fn history_record(
     dir: &Path,
     references: &[ForceReference],
+    probes: usize,
     units: &Units,
 ) -> Result<Option<serde_json::Value>> {
-    let path = dir.join("forces.csv");
+    let path = dir.join("history.csv");
     if !path.exists() {
         return Ok(None);
     }
     let csv = read_csv(&path)?;
-    let mut out = Vec::new();
+    let time = csv.values("time_s")?;
+    let mut obstacles = Vec::new();
+    let mut window = None;
     for (k, reference) in references.iter().enumerate() {
-        out.push(obstacle(&csv, k, reference, units)?);
+        let (record, rows) = obstacle(&csv, &time, k, reference, units)?;
+        window.get_or_insert(rows);
+        obstacles.push(record);
     }
-    Ok(Some(serde_json::Value::Array(out)))
+    let n = time.len();
+    let (rows, frequency) = window.unwrap_or((n - n / 5..n, f64::NAN));
+    let mut followed = Vec::new();
+    for k in 0..probes {
+        let [ux, uy] = [
+            csv.values(&format!("probe{k}_ux_m"))?,
+            csv.values(&format!("probe{k}_uy_m"))?,
+        ];
+        followed.push(serde_json::json!({
+            "probe": k,
+            "from_s": time.get(rows.start).copied(),
+            "to_s": time.get(rows.end.saturating_sub(1)).copied(),
+            "ux_m": statistics(&ux, rows.clone()),
+            "uy_m": statistics(&uy, rows.clone()),
+            "uy_frequency_hz": finite_or_null(
+                frequency.is_finite().then(|| crossing_frequency(&time, &uy, rows.clone())).unwrap_or(f64::NAN)
+            ),
+        }));
+    }
+    Ok(Some(serde_json::json!({
+        "obstacles": obstacles,
+        "probes": followed,
+    })))
+}
+
+/// The frequency of `v`'s upward crossings of its midrange over `rows`.
+fn crossing_frequency(time: &[f64], v: &[f64], rows: std::ops::Range<usize>) -> f64 {
+    let (t, w) = (&time[rows.clone()], &v[rows]);
+    let (lo, hi) = w
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        });
+    let ups = upward_crossings(t, w, 0.5 * (lo + hi));
+    match (ups.first(), ups.last()) {
+        (Some(&(_, t0)), Some(&(_, t1))) if ups.len() >= 2 => (ups.len() - 1) as f64 / (t1 - t0),
+        _ => f64::NAN,
+    }
 }
 
 /// Mean, amplitude, largest and last value of `v` over `rows`.
@@ -64,22 +109,20 @@ fn upward_crossings(time: &[f64], v: &[f64], mean: f64) -> Vec<(usize, f64)> {
         .collect()
 }
 
+/// Obstacle `k`'s record, and the rows it is taken over with the lift's frequency (NaN
+/// for a steady flow).
 fn obstacle(
     csv: &Csv,
+    time: &[f64],
     k: usize,
     reference: &ForceReference,
     units: &Units,
-) -> Result<serde_json::Value> {
-    let column = |name: &str| -> Result<Vec<f64>> {
-        let c = csv.column(name)?;
-        Ok(csv.rows.iter().map(|r| r[c]).collect())
-    };
-    let time = column("time_s")?;
+) -> Result<(serde_json::Value, (std::ops::Range<usize>, f64))> {
     let [fx, fy, cd, cl] = [
-        column(&format!("obstacle{k}_fx_n_per_m"))?,
-        column(&format!("obstacle{k}_fy_n_per_m"))?,
-        column(&format!("obstacle{k}_cd"))?,
-        column(&format!("obstacle{k}_cl"))?,
+        csv.values(&format!("obstacle{k}_fx_n_per_m"))?,
+        csv.values(&format!("obstacle{k}_fy_n_per_m"))?,
+        csv.values(&format!("obstacle{k}_cd"))?,
+        csv.values(&format!("obstacle{k}_cl"))?,
     ];
     let n = time.len();
     let second_half = n / 2..n;
@@ -114,7 +157,7 @@ fn obstacle(
     };
     let diameter = units.length_si(reference.length);
     let speed = units.velocity_si(reference.velocity);
-    Ok(serde_json::json!({
+    let record = serde_json::json!({
         "obstacle": k,
         "from_s": time.get(rows.start).copied(),
         "to_s": time.get(rows.end.saturating_sub(1)).copied(),
@@ -124,8 +167,9 @@ fn obstacle(
         "cd": statistics(&cd, rows.clone()),
         "cl": statistics(&cl, rows.clone()),
         "drag_n_per_m": statistics(&fx, rows.clone()),
-        "lift_n_per_m": statistics(&fy, rows),
-    }))
+        "lift_n_per_m": statistics(&fy, rows.clone()),
+    });
+    Ok((record, (rows, frequency)))
 }
 
 #[cfg(test)]
@@ -151,7 +195,7 @@ mod tests {
             );
             text += &format!("{s},{t:e},{drag:e},{lift:e},{drag:e},{lift:e}\n");
         }
-        std::fs::write(dir.join("forces.csv"), &text).unwrap();
+        std::fs::write(dir.join("history.csv"), &text).unwrap();
         let units = Units {
             dx: 0.01,
             dt: 1e-3,
@@ -162,9 +206,11 @@ mod tests {
             velocity: 0.2,
             length: 10.0,
         };
-        let record = force_record(&dir, &[reference], &units).unwrap().unwrap();
+        let record = history_record(&dir, &[reference], 0, &units)
+            .unwrap()
+            .unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
-        let r = &record[0];
+        let r = &record["obstacles"][0];
         let near = |v: &serde_json::Value, want: f64, tol: f64| {
             let v = v.as_f64().unwrap();
             assert!((v - want).abs() < tol, "{v} against {want}");
