@@ -52,15 +52,19 @@ pub(crate) fn history_record(
             csv.values(&format!("probe{k}_ux_m"))?,
             csv.values(&format!("probe{k}_uy_m"))?,
         ];
+        // The frequency of a periodic run only: a steady one rings at the channel's.
+        let uy_frequency = if frequency.is_finite() {
+            crossing_frequency(&time, &uy, rows.clone())
+        } else {
+            f64::NAN
+        };
         followed.push(serde_json::json!({
             "probe": k,
             "from_s": time.get(rows.start).copied(),
             "to_s": time.get(rows.end.saturating_sub(1)).copied(),
             "ux_m": statistics(&ux, rows.clone()),
             "uy_m": statistics(&uy, rows.clone()),
-            "uy_frequency_hz": finite_or_null(
-                frequency.is_finite().then(|| crossing_frequency(&time, &uy, rows.clone())).unwrap_or(f64::NAN)
-            ),
+            "uy_frequency_hz": finite_or_null(uy_frequency),
         }));
     }
     Ok(Some(serde_json::json!({
