@@ -185,6 +185,11 @@ fn every_preset_builds_and_runs_ten_steps() {
             .unwrap()
             .resolve()
             .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let b = resolved.config.boundaries;
+        // Fluid enters and leaves through an inlet and an outlet.
+        let closed = ![b.left, b.right, b.bottom, b.top]
+            .iter()
+            .any(|s| s.is_open());
         let mut sim = Simulation::new(resolved.config).unwrap_or_else(|e| panic!("{name}: {e}"));
         // Bodies of their own density start with ρ_f + Δρ where they are: the mass to
         // keep is the initial one.
@@ -192,9 +197,10 @@ fn every_preset_builds_and_runs_ten_steps() {
         sim.try_run(10).unwrap_or_else(|e| panic!("{name}: {e}"));
         let drift = sim.total_mass() / initial - 1.0;
         assert!(
-            drift.abs() < 1e-12,
+            !closed || drift.abs() < 1e-12,
             "{name}: relative mass change {drift:e}"
         );
+        assert!(drift.is_finite(), "{name}: mass {}", sim.total_mass());
     }
 }
 
