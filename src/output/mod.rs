@@ -6,6 +6,7 @@ mod history_record;
 pub(crate) mod image;
 pub mod plot;
 mod record;
+pub(crate) mod time_plot;
 pub(crate) mod vtk;
 
 use crate::error::{Error, Result};
@@ -641,8 +642,33 @@ impl RunOutput {
         Ok(())
     }
 
-    /// Writes `summary.json`.
+    /// Writes `summary.json`, and with obstacles or probes `history.png`: C_D, C_L and
+    /// the probes' displacements against time.
     pub fn finish(&mut self, summary: &serde_json::Value) -> Result<()> {
+        if self.history_csv.is_some() {
+            let path = self.dir.join("history.csv");
+            let csv = record::read_csv(&path)?;
+            let time = csv.values("time_s")?;
+            let mut columns = Vec::new();
+            for name in &csv.header {
+                if ["_cd", "_cl", "_ux_m", "_uy_m"]
+                    .iter()
+                    .any(|e| name.ends_with(e))
+                {
+                    let points: Vec<(f64, f64)> =
+                        time.iter().copied().zip(csv.values(name)?).collect();
+                    columns.push((name.clone(), points));
+                }
+            }
+            let panels: Vec<time_plot::Panel> = columns
+                .iter()
+                .map(|(label, points)| time_plot::Panel { label, points })
+                .collect();
+            let png = self.dir.join("history.png");
+            if !panels.is_empty() {
+                time_plot::write_time_series(&png, &panels).map_err(|e| output_error(&png, e))?;
+            }
+        }
         let path = self.dir.join("summary.json");
         let text = serde_json::to_string_pretty(summary).expect("plain data serialises");
         std::fs::write(&path, text + "\n").map_err(|e| output_error(&path, e))

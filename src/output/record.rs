@@ -150,7 +150,7 @@ pub(super) fn finite_or_null(v: f64) -> serde_json::Value {
 }
 
 pub(super) struct Csv {
-    header: Vec<String>,
+    pub(super) header: Vec<String>,
     pub(super) rows: Vec<Vec<f64>>,
     path: String,
 }
