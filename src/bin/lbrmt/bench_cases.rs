@@ -32,11 +32,19 @@ pub enum FsiCase {
     CavityDisc,
     /// `mix`: 100 discs of two densities settling past each other in a box (SPEC §10).
     Mix,
+    /// `cylinder`: Schäfer–Turek's channel with its cylinder, a fixed obstacle (SPEC
+    /// §10); beside the same channel without it, this times the obstacle's link pass.
+    Cylinder,
 }
 
 impl FsiCase {
     /// Every case.
-    pub const ALL: [FsiCase; 3] = [FsiCase::Sheet, FsiCase::CavityDisc, FsiCase::Mix];
+    pub const ALL: [FsiCase; 4] = [
+        FsiCase::Sheet,
+        FsiCase::CavityDisc,
+        FsiCase::Mix,
+        FsiCase::Cylinder,
+    ];
 
     /// The case's preset name.
     pub fn name(self) -> &'static str {
@@ -44,11 +52,12 @@ impl FsiCase {
             FsiCase::Sheet => "sheet",
             FsiCase::CavityDisc => "cavity-disc",
             FsiCase::Mix => "mix",
+            FsiCase::Cylinder => "cylinder",
         }
     }
 
-    /// The preset's configuration, with its bodies or the same grid and flow without
-    /// them.
+    /// The preset's configuration, with its bodies and obstacles or the same grid and
+    /// flow without them.
     ///
     /// # Panics
     /// If the preset does not resolve (the presets are tested to).
@@ -59,6 +68,7 @@ impl FsiCase {
             .config;
         if !with_body {
             config.bodies.clear();
+            config.obstacles.clear();
         }
         config.threads = Some(threads);
         config.pin_threads = pin;

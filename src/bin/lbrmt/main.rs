@@ -53,10 +53,10 @@ enum Command {
         /// on the machines measured it was no faster; docs/performance.md).
         #[arg(long)]
         pin: bool,
-        /// Also time the full coupled step on `sheet`, `cavity-disc` and `mix` (rows
-        /// `fsi/<case>`),
-        /// each beside the same grid and flow without its body (`fluid/<case>`), the two in
-        /// alternating repeats; the coupled share is the median of the repeats' ratios.
+        /// Also time the full coupled step on `sheet`, `cavity-disc`, `mix` and `cylinder`
+        /// (rows `fsi/<case>`), each beside the same grid and flow without its bodies and
+        /// obstacles (`fluid/<case>`), the two in alternating repeats; the coupled share
+        /// is the median of the repeats' ratios.
         #[arg(long)]
         fsi: bool,
     },
