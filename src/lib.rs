@@ -12,6 +12,10 @@
 //!   with [`Simulation::set_anchor`] between steps.
 //! - Read ρ, u and the force as borrowed [`Grid`]s (row slices, or the raw array with
 //!   its stride), the bodies' d and φ with [`Simulation::body_fields`].
+//! - Fixed obstacles ([`Config::obstacles`]) with their force by momentum exchange
+//!   ([`Simulation::obstacle_force`]); bodies clamped to them ([`Body::clamped_to`]);
+//!   material points followed ([`Config::probes`], [`Simulation::probe_displacement`]),
+//!   logged every few steps with [`Simulation::log_history`].
 //! - Choose the kernel ([`Config::kernel`], see [`Variant`]) and the threads
 //!   ([`Config::threads`]); results do not depend on the thread count.
 //! - Save and restore the whole state ([`Simulation::state`],
