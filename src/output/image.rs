@@ -209,12 +209,17 @@ pub fn write_png(path: &Path, picture: &Picture, scale: usize) -> io::Result<()>
         top + bar_h / 2 - 3 * TEXT_SCALE,
         picture.caption,
     );
+    write_rgb(path, [width, height], &rgb)
+}
+
+/// Writes `rgb` (8-bit RGB, row by row from the top) as a `width × height` PNG.
+pub(crate) fn write_rgb(path: &Path, [width, height]: [usize; 2], rgb: &[u8]) -> io::Result<()> {
     let file = std::fs::File::create(path)?;
     let mut encoder = png::Encoder::new(io::BufWriter::new(file), width as u32, height as u32);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     let mut writer = encoder.write_header().map_err(io::Error::other)?;
-    writer.write_image_data(&rgb).map_err(io::Error::other)?;
+    writer.write_image_data(rgb).map_err(io::Error::other)?;
     writer.finish().map_err(io::Error::other)
 }
 

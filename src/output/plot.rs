@@ -2,7 +2,7 @@
 //! least-squares slopes, and a second-order guide line. Drawn with the snapshots'
 //! pixel font, so it needs no system fonts.
 
-use super::image::{TEXT_SCALE, text};
+use super::image::{TEXT_SCALE, text, write_rgb};
 use std::io;
 use std::path::Path;
 
@@ -169,13 +169,7 @@ pub fn write_loglog(
         legend_y += 8 * TEXT_SCALE;
     }
     text(&mut put, LEFT + 26, legend_y, "dashed line order 2");
-    let file = std::fs::File::create(path)?;
-    let mut encoder = png::Encoder::new(io::BufWriter::new(file), WIDTH as u32, HEIGHT as u32);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header().map_err(io::Error::other)?;
-    writer.write_image_data(&rgb).map_err(io::Error::other)?;
-    writer.finish().map_err(io::Error::other)
+    write_rgb(path, [WIDTH, HEIGHT], &rgb)
 }
 
 /// A 2-pixel line from `a` to `b` (pixels), dashed if asked.

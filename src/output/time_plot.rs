@@ -2,7 +2,7 @@
 //! C_L, a probe's displacement), stacked over a shared time axis, each on its own linear
 //! range. Drawn with the snapshots' pixel font, so it needs no system fonts.
 
-use super::image::{TEXT_SCALE, text};
+use super::image::{TEXT_SCALE, text, write_rgb};
 use std::io;
 use std::path::Path;
 
@@ -120,13 +120,7 @@ pub fn write_time_series(path: &Path, panels: &[Panel]) -> io::Result<()> {
         &end,
     );
     text(&mut put, LEFT + (WIDTH - LEFT) / 2 - 30, axis + 6, "time s");
-    let file = std::fs::File::create(path)?;
-    let mut encoder = png::Encoder::new(io::BufWriter::new(file), WIDTH as u32, height as u32);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header().map_err(io::Error::other)?;
-    writer.write_image_data(&rgb).map_err(io::Error::other)?;
-    writer.finish().map_err(io::Error::other)
+    write_rgb(path, [WIDTH, height], &rgb)
 }
 
 #[cfg(test)]
