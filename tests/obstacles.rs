@@ -61,15 +61,12 @@ fn the_cylinder_at_re_20_has_schafer_and_turek_s_drag_and_lift() {
     assert!((cl - 0.0107).abs() < 0.1 * 0.0107, "C_L = {cl}");
 }
 
-/// The preset `name` at `nodes` across the cylinder (Δx = 0.1 m / nodes, τ kept, so Δt
-/// falls as Δx² and the steps grow by its square), run to its end: per step from the
-/// last fifth (the midrange of C_D and C_L there, and their largest values), and the
-/// lift's period from its upward crossings of its mean over the second half.
-fn cylinder_at(name: &str, nodes: u64) -> (f64, f64, f64, f64, Option<f64>) {
-    let mut case = preset(name).unwrap();
-    let refinement = nodes / 20;
-    case.domain.dx = 0.1 / nodes as f64;
-    case.run.steps *= refinement * refinement;
+/// The preset `name` refined `refine` times (τ kept, so Δt falls as Δx² and the steps
+/// grow by its square), run to its end: per step from the last fifth (the midrange of
+/// C_D and C_L there, and their largest values), and the lift's period from its upward
+/// crossings of its mean over the second half.
+fn cylinder_at(name: &str, refine: u64) -> (f64, f64, f64, f64, Option<f64>) {
+    let case = preset(name).unwrap().refined(refine).unwrap();
     let resolved = case.resolve().unwrap();
     let (steps, reference, dt) = (
         resolved.steps,
@@ -108,11 +105,11 @@ fn cylinder_at(name: &str, nodes: u64) -> (f64, f64, f64, f64, Option<f64>) {
 #[test]
 #[ignore]
 fn the_cylinder_at_re_20_converges_to_schafer_and_turek_s_values() {
-    let runs: Vec<(f64, f64)> = [20, 40, 80]
+    let runs: Vec<(f64, f64)> = [1, 2, 4]
         .iter()
-        .map(|&n| {
-            let (cd, cl, ..) = cylinder_at("cylinder", n);
-            eprintln!("{n} nodes across: C_D = {cd:.5}, C_L = {cl:.6}");
+        .map(|&r| {
+            let (cd, cl, ..) = cylinder_at("cylinder", r);
+            eprintln!("{} nodes across: C_D = {cd:.5}, C_L = {cl:.6}", 20 * r);
             (cd, cl)
         })
         .collect();
@@ -124,12 +121,12 @@ fn the_cylinder_at_re_20_converges_to_schafer_and_turek_s_values() {
     assert!(order > 1.0, "C_D converges at order {order}");
 }
 
-/// SPEC §10's bars for `cylinder-re100` at 40 nodes across: St in [0.295, 0.305], C_D,max
+/// SPEC §10's bars for `cylinder-re100` (40 nodes across): St in [0.295, 0.305], C_D,max
 /// within 1 % of [3.22, 3.24], C_L,max within 3 % of [0.99, 1.01]. About 4 minutes.
 #[test]
 #[ignore]
 fn the_cylinder_at_re_100_sheds_at_schafer_and_turek_s_strouhal_number() {
-    let (_, _, cd_max, cl_max, period) = cylinder_at("cylinder-re100", 40);
+    let (_, _, cd_max, cl_max, period) = cylinder_at("cylinder-re100", 1);
     let strouhal = 0.1 / (1.0 * period.expect("the lift oscillates"));
     eprintln!("St = {strouhal:.4}, C_D,max = {cd_max:.4}, C_L,max = {cl_max:.4}");
     assert!((0.295..=0.305).contains(&strouhal), "St = {strouhal}");

@@ -357,6 +357,32 @@ fn default_every() -> u64 {
 }
 
 impl Case {
+    /// The case on a grid `factor` times finer with τ kept: Δx / factor, and so Δt /
+    /// factor² (τ − ½ = 3νΔt/Δx²), its steps and output cadence × factor² to cover the
+    /// same time. The Mach number and a body's lattice modulus fall with Δx; the case
+    /// converges at the method's order (`docs/method.md`, the cylinder presets).
+    pub fn refined(&self, factor: u64) -> Result<Case> {
+        let scale = factor.checked_mul(factor).filter(|_| factor >= 1);
+        let grow = |v: u64| scale.and_then(|s| v.checked_mul(s));
+        match (grow(self.run.steps), grow(self.run.every)) {
+            (Some(steps), Some(every)) => {
+                let mut case = self.clone();
+                case.domain.dx /= factor as f64;
+                case.run.steps = steps;
+                case.run.every = every;
+                Ok(case)
+            }
+            _ => Err(Error::out_of_range(
+                "--refine",
+                factor,
+                format!(
+                    "must be at least 1, and run.steps = {} times its square must fit in 64 bits",
+                    self.run.steps
+                ),
+            )),
+        }
+    }
+
     /// Parses a TOML case file's text; unknown keys are refused with their name and line.
     pub fn from_toml(text: &str) -> Result<Case> {
         toml::from_str(text).map_err(|e| Error::CaseFile(e.to_string().trim_end().to_string()))
@@ -376,6 +402,30 @@ impl Case {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Refining by 2 with τ kept halves Δx and quarters Δt: four times the steps cover
+    /// the same time, and the lattice viscosity is the same.
+    #[test]
+    fn a_refined_case_covers_the_same_time_on_a_finer_grid() {
+        let case = preset("cylinder").unwrap();
+        let (coarse, fine) = (
+            case.resolve().unwrap(),
+            case.refined(2).unwrap().resolve().unwrap(),
+        );
+        assert_eq!(
+            (fine.config.nx, fine.config.ny),
+            (2 * coarse.config.nx, 2 * coarse.config.ny)
+        );
+        let time = |r: &Resolved| r.steps as f64 * r.units.dt;
+        assert!((time(&fine) - time(&coarse)).abs() < 1e-9 * time(&coarse));
+        assert_eq!(fine.every, 4 * coarse.every);
+        assert!((fine.lattice.viscosity - coarse.lattice.viscosity).abs() < 1e-15);
+        let zero = case.refined(0).unwrap_err().to_string();
+        assert!(
+            zero.contains("--refine") && zero.contains("at least 1"),
+            "{zero}"
+        );
+    }
 
     #[test]
     fn every_preset_prints_as_toml_that_parses_back_to_it() {

@@ -301,9 +301,14 @@ pub fn preset(name: &str) -> Result<Case> {
         // 2.5 s at this Δx), which a quicker start rings and the fluid hardly damps;
         // 24 s (two flow-throughs) brings C_D to within 0.3 % of its end value.
         "cylinder" => cylinder_channel(name, 0.2, 4.0, 0.6, 28_800),
-        // 2D-2: Re = 100 on the mean inflow 1 m/s, periodic shedding. τ = 0.53 puts the
-        // peak inflow at lattice 0.075 (Δt = 0.25 ms); 16 s holds some 50 periods.
-        "cylinder-re100" => cylinder_channel(name, 1.0, 1.0, 0.53, 64_000),
+        // 2D-2: Re = 100 on the mean inflow 1 m/s, periodic shedding, at 40 nodes across
+        // the cylinder (at 20, C_D's peak is 1.7 % above the benchmark's). τ = 0.53 puts
+        // the peak inflow at lattice 0.0375 (Δt = 62.5 µs); 16 s holds some 50 periods.
+        "cylinder-re100" => {
+            let mut case = cylinder_channel(name, 1.0, 1.0, 0.53, 256_000);
+            case.domain.dx = 0.0025;
+            case
+        }
         "cavity-disc" => Case {
             name: name.into(),
             domain: DomainSpec {

@@ -74,6 +74,10 @@ enum Command {
         /// Steps to run (default: the case's).
         #[arg(long)]
         steps: Option<u64>,
+        /// Run on a grid this many times finer, τ kept: Δx / N, the steps and the output
+        /// cadence × N² (before --steps and --every, which win).
+        #[arg(long, value_name = "N")]
+        refine: Option<u64>,
         /// Output directory (default: runs/<case>-<timestamp>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -171,6 +175,7 @@ fn main() -> ExitCode {
         Command::Run {
             case,
             steps,
+            refine,
             out,
             force,
             threads,
@@ -182,6 +187,7 @@ fn main() -> ExitCode {
         } => run_command::run(run_command::RunArgs {
             case,
             steps,
+            refine,
             out,
             force,
             threads,

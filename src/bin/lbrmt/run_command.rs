@@ -17,6 +17,7 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 pub struct RunArgs {
     pub case: String,
     pub steps: Option<u64>,
+    pub refine: Option<u64>,
     pub out: Option<PathBuf>,
     pub force: bool,
     pub threads: Option<usize>,
@@ -122,6 +123,9 @@ pub fn run(args: RunArgs) -> Result<PathBuf, String> {
     let mut case = load_case(&args.case)?;
     for s in &args.set {
         case = apply_set(&case, s)?;
+    }
+    if let Some(factor) = args.refine {
+        case = case.refined(factor).map_err(|e| e.to_string())?;
     }
     if let Some(steps) = args.steps {
         case.run.steps = steps;
