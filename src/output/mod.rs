@@ -2,6 +2,7 @@
 //! `diagnostics.csv`, `case.toml` and `summary.json`, in a run directory that is never
 //! overwritten without `force`.
 
+mod history;
 mod history_record;
 pub(crate) mod image;
 pub mod plot;
@@ -13,6 +14,8 @@ use crate::error::{Error, Result};
 use crate::scenario::{ForceReference, Resolved};
 use crate::simulation::Simulation;
 use crate::units::Units;
+pub use history::history_header;
+use history::{history_columns, history_values};
 use image::{Colormap, Picture};
 use lbrmt_kernels::d2q9::CS2;
 use lbrmt_kernels::stress::{BLUR_HALF_WIDTH, smoothed_heaviside};
@@ -306,54 +309,6 @@ pub struct RunOutput {
     /// `history.csv`, when there are obstacles or probes, and the last step it has.
     history_csv: Option<(std::io::BufWriter<std::fs::File>, u64)>,
     grid_spacing: f64,
-}
-
-/// The columns of `obstacles` obstacles' forces and `probes` probes' displacements.
-fn history_columns(obstacles: usize, probes: usize) -> String {
-    let mut h = String::new();
-    for k in 0..obstacles {
-        let _ = write!(
-            h,
-            ",obstacle{k}_fx_n_per_m,obstacle{k}_fy_n_per_m,obstacle{k}_cd,obstacle{k}_cl"
-        );
-    }
-    for k in 0..probes {
-        let _ = write!(h, ",probe{k}_ux_m,probe{k}_uy_m");
-    }
-    h
-}
-
-/// The header of `history.csv` for `obstacles` obstacles and `probes` probes: their
-/// forces and displacements step by step (every step the simulation logs,
-/// [`Simulation::log_history`]).
-pub fn history_header(obstacles: usize, probes: usize) -> String {
-    format!("step,time_s{}", history_columns(obstacles, probes))
-}
-
-/// The values of [`history_columns`] from `values` (lattice units: the obstacles' forces,
-/// then the probes' displacements): per obstacle F_x and F_y in N/m, C_D and C_L; per
-/// probe its displacement in m.
-fn history_values(values: &[[f64; 2]], references: &[ForceReference], units: &Units) -> String {
-    let mut row = String::new();
-    let (forces, probes) = values.split_at(references.len().min(values.len()));
-    for (f, reference) in forces.iter().zip(references) {
-        let [cd, cl] = reference.coefficients(*f);
-        let _ = write!(
-            row,
-            ",{:e},{:e},{cd:e},{cl:e}",
-            units.force_per_length_si(f[0]),
-            units.force_per_length_si(f[1])
-        );
-    }
-    for u in probes {
-        let _ = write!(
-            row,
-            ",{:e},{:e}",
-            units.length_si(u[0]),
-            units.length_si(u[1])
-        );
-    }
-    row
 }
 
 /// Keeps the header and the rows of step ≤ `step` of the CSV file at `path` (whose
