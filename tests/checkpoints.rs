@@ -56,6 +56,9 @@ fn restart_is_exact_with(name: &str, case: &str, set: &[&str]) {
     assert_eq!(checkpoint.step, 2000);
     assert_eq!(read(&a, "diagnostics.csv"), read(&b, "diagnostics.csv"));
     assert_eq!(read(&a, "frames.pvd"), read(&b, "frames.pvd"));
+    if a.join("history.csv").exists() {
+        assert_eq!(read(&a, "history.csv"), read(&b, "history.csv"));
+    }
     let rows = String::from_utf8(read(&b, "diagnostics.csv")).unwrap();
     assert_eq!(rows.lines().count(), 1 + 5, "{rows}");
     for d in [a, b] {
@@ -88,6 +91,12 @@ fn a_resumed_sheet_in_an_open_channel_is_the_straight_run_bit_for_bit() {
             "domain.right={ outlet = {} }",
         ],
     );
+}
+
+/// An obstacle's links and the force log: `history.csv` resumes where it stopped.
+#[test]
+fn a_resumed_cylinder_is_the_straight_run_bit_for_bit() {
+    restart_is_exact("cylinder");
 }
 
 #[test]
