@@ -239,3 +239,54 @@ fn the_force_on_a_clamped_beam_balances_the_momentum_flowing_in() {
         "tip moved by {tip:?}"
     );
 }
+
+/// A free body meets an obstacle through the fluid alone (its no-slip wall; there is no
+/// contact force with obstacles): a heavy disc settling onto one must come to rest on
+/// it, its solid clear of the obstacle's nodes, so that the health check (which would
+/// stop a run whose body reached them) passes throughout.
+#[test]
+fn a_free_disc_settles_onto_an_obstacle_and_rests_there() {
+    let mut config = Config::new(60, 60, 0.8);
+    config.boundaries = Boundaries {
+        left: lbrmt::Side::Wall,
+        right: lbrmt::Side::Wall,
+        ..Boundaries::channel()
+    };
+    config.obstacles = vec![Obstacle::new(BodyShape::Rectangle {
+        center: [30.0, 12.0],
+        width: 40.0,
+        height: 8.0,
+    })];
+    let mut disc = lbrmt::Body::whole_domain(0.01, 0.0);
+    disc.shape = BodyShape::Disc {
+        center: [30.0, 35.0],
+        radius: 6.0,
+    };
+    disc.density = 2.0;
+    config.bodies = vec![disc];
+    config.gravity = [0.0, -1e-4];
+    let mut sim = Simulation::new(config).unwrap();
+    let speed = |sim: &Simulation| {
+        let v = sim.body_motion(0).unwrap().velocity;
+        v[0].hypot(v[1])
+    };
+    let mut fastest: f64 = 0.0;
+    for _ in 0..400 {
+        sim.run(50);
+        assert!(sim.failure().is_none(), "{:?}", sim.failure());
+        sim.health().unwrap();
+        fastest = fastest.max(speed(&sim));
+    }
+    let motion = sim.body_motion(0).unwrap();
+    // The obstacle's top is at y = 16: the disc's bottom rests within a node above it.
+    let bottom = motion.centroid[1] - 6.0;
+    assert!(
+        (16.0..17.0).contains(&bottom),
+        "the disc's bottom is at {bottom}"
+    );
+    let now = speed(&sim);
+    assert!(
+        now < 0.02 * fastest,
+        "the disc still moves at {now:e} (it fell at up to {fastest:e})"
+    );
+}

@@ -170,6 +170,14 @@ impl ObstacleLinks {
         self.cover[n] != 0
     }
 
+    /// The obstacle covering node `n` (row-major), if any.
+    pub(crate) fn obstacle_at(&self, n: usize) -> Option<usize> {
+        self.cover
+            .get(n)
+            .and_then(|&c| c.checked_sub(1))
+            .map(usize::from)
+    }
+
     /// The obstacles.
     pub(crate) fn count(&self) -> usize {
         self.forces.len()

@@ -6,8 +6,11 @@ use super::*;
 impl Simulation {
     /// Checks the state for what makes a run meaningless (cheap: one pass over the grid
     /// and the bodies' solid nodes): a non-finite or non-positive density, a non-finite
-    /// velocity, a lattice Mach number above [`crate::units::MAX_MACH`], or J ≤ 0 in a
-    /// body. The error names the step, the node, the quantity and its value.
+    /// velocity, a lattice Mach number above [`crate::units::MAX_MACH`], J ≤ 0 in a
+    /// body, or a body's solid on an obstacle other than the one it is clamped to (a free
+    /// body meets an obstacle through the fluid only, with no contact force). The error
+    /// names the step, the node, the quantity and its value, or the body and the
+    /// obstacle.
     pub fn health(&self) -> Result<()> {
         let (rho, ux, uy) = (self.rho(), self.ux(), self.uy());
         let fail = |i: usize, j: usize, quantity: &str, value: f64| Error::Health {
@@ -55,6 +58,36 @@ impl Simulation {
                 && (det.is_nan() || det <= 0.0)
             {
                 return Err(fail(i, j, &format!("bodies[{k}] J = 1/det ∇ξ"), 1.0 / det));
+            }
+        }
+        self.bodies_clear_of_obstacles()
+    }
+
+    /// A body's solid nodes (φ < 0) on an obstacle's. The obstacle's wall stops the
+    /// body's fluid, but nothing holds its solid off the obstacle's nodes (no contact
+    /// force), where its map would be advected by a velocity of 0 and the fluid it
+    /// carries would not exist: a run where that happens is stopped there.
+    fn bodies_clear_of_obstacles(&self) -> Result<()> {
+        let Some(links) = &self.obstacles else {
+            return Ok(());
+        };
+        let (nx, ny) = (self.nx() as isize, self.ny() as isize);
+        for (k, w) in self.solids.iter().enumerate() {
+            for x in w.solid_positions() {
+                let (i, j) = (
+                    (x[0].floor() as isize).rem_euclid(nx),
+                    (x[1].floor() as isize).rem_euclid(ny),
+                );
+                let o = links.obstacle_at((j * nx + i) as usize);
+                if let Some(o) = o.filter(|&o| w.clamped_to() != Some(o)) {
+                    return Err(Error::Solid {
+                        body: k,
+                        what: format!(
+                            "step {}: its solid reached obstacles[{o}] at node ({i}, {j}); bodies have no contact with obstacles: keep them apart",
+                            self.steps
+                        ),
+                    });
+                }
             }
         }
         Ok(())
