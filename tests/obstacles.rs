@@ -290,3 +290,17 @@ fn a_free_disc_settles_onto_an_obstacle_and_rests_there() {
         "the disc still moves at {now:e} (it fell at up to {fastest:e})"
     );
 }
+
+/// `docs/cases/turek-hron-fsi1.toml` (not yet validated) builds: its beam is clamped to
+/// the cylinder, and its probe sits at the beam's tip, undisplaced at the start.
+#[test]
+fn the_turek_hron_case_file_builds_with_its_clamp_and_probe() {
+    let text = include_str!("../docs/cases/turek-hron-fsi1.toml");
+    let case = lbrmt::scenario::Case::from_toml(text).unwrap();
+    let resolved = case.resolve().unwrap();
+    assert_eq!(resolved.config.bodies[0].clamped_to, Some(0));
+    let tip = resolved.config.probes[0].point;
+    assert!((tip[0] * resolved.units.dx - 0.6).abs() < 1e-12, "{tip:?}");
+    let sim = Simulation::new(resolved.config).unwrap();
+    assert_eq!(sim.probe_displacement(0), Some([0.0, 0.0]));
+}
