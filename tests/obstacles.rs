@@ -291,8 +291,9 @@ fn a_free_disc_settles_onto_an_obstacle_and_rests_there() {
     );
 }
 
-/// `docs/cases/turek-hron-fsi1.toml` (not yet validated) builds: its beam is clamped to
-/// the cylinder, and its probe sits at the beam's tip, undisplaced at the start.
+/// `docs/cases/turek-hron-fsi1.toml` (which blows up under its flow: `docs/method.md`)
+/// builds: its beam is clamped to the cylinder, and its probe sits at the beam's tip,
+/// undisplaced at the start.
 #[test]
 fn the_turek_hron_case_file_builds_with_its_clamp_and_probe() {
     let text = include_str!("../docs/cases/turek-hron-fsi1.toml");
