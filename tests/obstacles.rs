@@ -40,7 +40,7 @@ fn the_force_on_an_obstacle_balances_the_driving_force_in_a_periodic_box() {
 
 /// Schäfer & Turek (1996)'s 2D-1 at the preset's 20 nodes across the cylinder: C_D and
 /// C_L within 2 % and 10 % of the published 5.58 and 0.0107 (the bars of SPEC §10 hold at
-/// 80 nodes: `docs/validation.md`, and the ignored test below). Some 10 s in release.
+/// 80 nodes: `docs/validation.md`, and the ignored test below).
 #[test]
 fn the_cylinder_at_re_20_has_schafer_and_turek_s_drag_and_lift() {
     let resolved = preset("cylinder").unwrap().resolve().unwrap();
@@ -100,8 +100,8 @@ fn cylinder_at(name: &str, refine: u64) -> (f64, f64, f64, f64, Option<f64>) {
 
 /// SPEC §10's bars for `cylinder`: C_D in [5.57, 5.59] and C_L in [0.0104, 0.0110] at
 /// 80 nodes across, converging over 20, 40 and 80 (the order from the three, printed).
-/// About 30 minutes in release on two cores; `docs/validation.md` has its figures and
-/// the `lbrmt run` commands that give the same.
+/// Long: `docs/validation.md` has its run times, figures and the `lbrmt run` commands
+/// that give the same.
 #[test]
 #[ignore]
 fn the_cylinder_at_re_20_converges_to_schafer_and_turek_s_values() {
@@ -122,7 +122,7 @@ fn the_cylinder_at_re_20_converges_to_schafer_and_turek_s_values() {
 }
 
 /// SPEC §10's bars for `cylinder-re100` (40 nodes across): St in [0.295, 0.305], C_D,max
-/// within 1 % of [3.22, 3.24], C_L,max within 3 % of [0.99, 1.01]. About 4 minutes.
+/// within 1 % of [3.22, 3.24], C_L,max within 3 % of [0.99, 1.01].
 #[test]
 #[ignore]
 fn the_cylinder_at_re_100_sheds_at_schafer_and_turek_s_strouhal_number() {
@@ -198,7 +198,6 @@ fn momentum_into(sim: &Simulation, [x0, x1, y0, y1]: [isize; 4]) -> [f64; 2] {
 /// the momentum the populations carry into a box around the structure (an independent
 /// balance: nothing else inside takes any), to 1e-4 of the drag; the lift is zero by
 /// symmetry; the tip starts where it is and moves downstream, by less than a node.
-/// Some 20 s in release.
 #[test]
 fn the_force_on_a_clamped_beam_balances_the_momentum_flowing_in() {
     let mut sim = cylinder_and_beam();

@@ -9,8 +9,8 @@ use lbrmt::{Anchor, Body, BodyShape, Boundaries, Config, InletProfile, Side, Sim
 /// times the mean inflow, the mass within 1 % of the start after the first
 /// flow-through, and the street is there
 /// (the cross-stream velocity behind the disc swings by more than a tenth of Ū).
-/// Until fixed obstacles exist, the disc is a soft body held in place (SPEC §4's anchor
-/// with no rotation). About half a minute in release on two cores.
+/// The disc is a soft body held in place (SPEC §4's anchor with no rotation): the street
+/// of a rigid obstacle is `cylinder-re100`'s (`tests/obstacles.rs`).
 #[test]
 fn a_vortex_street_leaves_through_the_outlet() {
     let (nx, ny, d, mean) = (400usize, 82usize, 20.0, 0.04);
