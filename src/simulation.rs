@@ -12,15 +12,15 @@ use crate::step::{
 };
 use crate::team::Team;
 use crate::tiles::{Tiling, Workers, default_tile_height};
-use force_log::ForceLog;
+use history::HistoryLog;
 use lbrmt_kernels::Level;
 use lbrmt_kernels::fused::{Stores, Width};
 use lbrmt_kernels::{Specialisation, Variant};
 
 mod bodies;
-mod force_log;
 mod grid;
 mod health;
+mod history;
 mod overlap;
 pub(crate) mod phases;
 mod state;
@@ -187,8 +187,8 @@ pub struct Simulation {
     labelled: Vec<(usize, u8)>,
     /// The fixed obstacles' nodes and links, if there are any.
     obstacles: Option<ObstacleLinks>,
-    /// The obstacles' forces, step by step, when asked for.
-    force_log: ForceLog,
+    /// The obstacles' forces and the probes' displacements, step by step, when asked for.
+    history: HistoryLog,
     /// Material points followed.
     probes: Vec<crate::solid::Probe>,
     /// Why the run stopped, if it did.
@@ -281,7 +281,7 @@ impl Simulation {
             solid_labels,
             labelled: Vec::new(),
             obstacles: None,
-            force_log: ForceLog::default(),
+            history: HistoryLog::default(),
             probes: config.probes.clone(),
             failure: None,
             steps: 0,
@@ -316,7 +316,7 @@ impl Simulation {
                 (config.nx, config.ny),
                 &config.boundaries,
             )?;
-            Self::check_bodies_clear_of(&config.bodies, &cover, config.nx)?;
+            Self::check_bodies_clear_of(&config.bodies, &cover, config.nx, config.obstacles.len())?;
             for (k, body) in config.bodies.iter().enumerate() {
                 if let Some(o) = body.clamped_to {
                     sim.solids[k].clamp_to(o, &config.obstacles[o].shape)?;
@@ -408,8 +408,8 @@ impl Simulation {
         bodies: &[crate::solid::Body],
         cover: &[u16],
         nx: usize,
+        obstacles: usize,
     ) -> Result<()> {
-        let obstacles = usize::from(cover.iter().copied().max().unwrap_or(0));
         for (k, body) in bodies.iter().enumerate() {
             let shape = crate::solid::shape::PreparedShape::new(&body.shape);
             let inside = |n: usize| {

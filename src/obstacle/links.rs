@@ -204,26 +204,23 @@ impl ObstacleLinks {
             .collect()
     }
 
-    fn offset(&self, p: usize) -> isize {
-        CX[p] as isize + CY[p] as isize * self.shape.stride as isize
-    }
-
     /// The links after a collision, before the next pull (the state a ghost fill
     /// leaves: post-collision populations in their arrays): each writes the population
     /// its fluid node will pull from the obstacle node, f_p(y − c_p).
     pub(crate) fn fill(&mut self, lattice: &mut Lattice) {
         let f = lattice.current_mut();
-        let mut forces = vec![[0.0; 2]; self.forces.len()];
-        for link in &self.links {
+        let stride = self.shape.stride;
+        let (links, forces) = (&self.links, &mut self.forces);
+        forces.fill([0.0; 2]);
+        for link in links {
             let (y, p) = (link.node, link.p);
-            let d = self.offset(p);
+            let d = offset(p, stride);
             let (source, behind) = ((y as isize - d) as usize, (y as isize + d) as usize);
             let out = f[OPP[p]][y];
             let value = link.entering(out, f[OPP[p]][behind], f[p][y]);
             f[p][source] = value;
             add_exchange(&mut forces[link.obstacle], p, out, value);
         }
-        self.forces = forces;
         self.rest(lattice);
     }
 
@@ -233,10 +230,12 @@ impl ObstacleLinks {
     pub(crate) fn fold(&mut self, lattice: &mut Lattice) {
         let view = lattice.in_place_view();
         let (perm, a) = (view.perm, view.arrays);
-        let mut forces = vec![[0.0; 2]; self.forces.len()];
-        for link in &self.links {
+        let stride = self.shape.stride;
+        let (links, forces) = (&self.links, &mut self.forces);
+        forces.fill([0.0; 2]);
+        for link in links {
             let (y, p) = (link.node, link.p);
-            let d = self.offset(p);
+            let d = offset(p, stride);
             let (source, ahead) = ((y as isize - d) as usize, (y as isize + d) as usize);
             // f̂_p̄(y) went to y − c_p; f̂_p̄(y + c_p) came to y; f̂_p(y) went to y + c_p.
             let out = a[perm[p]][source];
@@ -244,7 +243,6 @@ impl ObstacleLinks {
             a[perm[OPP[p]]][y] = value;
             add_exchange(&mut forces[link.obstacle], p, out, value);
         }
-        self.forces = forces;
         self.rest(lattice);
     }
 
@@ -258,6 +256,11 @@ impl ObstacleLinks {
             uy[start..start + len].fill(0.0);
         }
     }
+}
+
+/// The index step of population `p`'s velocity in arrays of row stride `stride`.
+fn offset(p: usize, stride: usize) -> isize {
+    CX[p] as isize + CY[p] as isize * stride as isize
 }
 
 /// Adds to `force` the momentum a link of population `p` takes from the fluid: the

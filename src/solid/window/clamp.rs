@@ -19,6 +19,9 @@ pub(crate) struct Clamp {
     /// since an overlapped step computes the next step's force before the current one's
     /// forces are logged.
     reactions: [(u64, [f64; 2]); 2],
+    /// The window nodes on the obstacle, for the window's frame (origin, size) they were
+    /// found in: found again only when the window moves.
+    nodes: ([isize; 2], [usize; 2], Vec<usize>),
 }
 
 impl WindowedBody {
@@ -30,6 +33,7 @@ impl WindowedBody {
             obstacle,
             shape,
             reactions: [(u64::MAX, [0.0; 2]); 2],
+            nodes: ([0; 2], [0; 2], Vec::new()),
         });
         Ok(())
     }
@@ -40,23 +44,28 @@ impl WindowedBody {
     }
 
     /// The window nodes on the clamp's obstacle nodes (those whose grid node's centre
-    /// lies in the obstacle, as for the fluid).
-    fn clamped_nodes(&self, domain: &Domain) -> Vec<usize> {
-        let Some(clamp) = &self.clamp else {
+    /// lies in the obstacle, as for the fluid), found for the window's current frame.
+    fn clamped_nodes(&mut self, domain: &Domain) -> Vec<usize> {
+        let ([w, h], origin) = (self.size, self.origin);
+        let Some(clamp) = &mut self.clamp else {
             return Vec::new();
         };
-        let [w, h] = self.size;
-        (0..w * h)
-            .filter(|&k| {
-                let (a, b) = ((k % w) as isize, (k / w) as isize);
-                domain
-                    .node(self.origin[0] + a, self.origin[1] + b)
-                    .is_some_and(|(i, j)| {
-                        let at = crate::obstacle::node_position(i as usize, j as usize);
-                        clamp.shape.signed_distance(at) <= 0.0
-                    })
-            })
-            .collect()
+        if clamp.nodes.0 != origin || clamp.nodes.1 != self.size {
+            let shape = &clamp.shape;
+            let found = (0..w * h)
+                .filter(|&k| {
+                    let (a, b) = ((k % w) as isize, (k / w) as isize);
+                    domain
+                        .node(origin[0] + a, origin[1] + b)
+                        .is_some_and(|(i, j)| {
+                            let at = crate::obstacle::node_position(i as usize, j as usize);
+                            shape.signed_distance(at) <= 0.0
+                        })
+                })
+                .collect();
+            clamp.nodes = (origin, self.size, found);
+        }
+        clamp.nodes.2.clone()
     }
 
     /// Sets d = 0 on the clamped nodes (and φ = φ₀(x) there), after the advection.

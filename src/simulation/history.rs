@@ -5,38 +5,35 @@
 use super::*;
 
 /// The force on every obstacle, then every probe's displacement, at every `every`-th
-/// step: the latest [`FORCE_LOG_LIMIT`] entries.
+/// step: the latest [`HISTORY_LIMIT`] entries.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct ForceLog {
+pub(crate) struct HistoryLog {
     every: u64,
     entries: std::collections::VecDeque<(u64, Vec<[f64; 2]>)>,
 }
 
 /// The most entries kept: the oldest go first (a run's outputs read the log every
 /// frame, far more often).
-pub const FORCE_LOG_LIMIT: usize = 1 << 20;
+pub const HISTORY_LIMIT: usize = 1 << 20;
 
 impl Simulation {
     /// Logs the obstacles' forces ([`Simulation::obstacle_force`]) and the probes'
     /// displacements ([`Simulation::probe_displacement`]) every `every` steps from now on
     /// (0: stop), for [`Simulation::history`].
     pub fn log_history(&mut self, every: u64) {
-        self.force_log.every = every;
+        self.history.every = every;
     }
 
     /// The logged steps, oldest first: (step, the force on each obstacle, then the
     /// displacement of each probe, at that step; lattice units).
     pub fn history(&self) -> impl Iterator<Item = (u64, &[[f64; 2]])> {
-        self.force_log
-            .entries
-            .iter()
-            .map(|(s, f)| (*s, f.as_slice()))
+        self.history.entries.iter().map(|(s, f)| (*s, f.as_slice()))
     }
 
     /// Counts a step done, and logs it if it is one to log.
     pub(super) fn step_done(&mut self) {
         self.steps += 1;
-        let every = self.force_log.every;
+        let every = self.history.every;
         if every == 0 || !self.steps.is_multiple_of(every) {
             return;
         }
@@ -47,8 +44,8 @@ impl Simulation {
         if forces.is_empty() {
             return;
         }
-        let log = &mut self.force_log;
-        if log.entries.len() == FORCE_LOG_LIMIT {
+        let log = &mut self.history;
+        if log.entries.len() == HISTORY_LIMIT {
             log.entries.pop_front();
         }
         log.entries.push_back((self.steps, forces));
