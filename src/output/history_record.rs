@@ -1,7 +1,7 @@
 //! What `history.csv` tells at a run's end, for `summary.json`: per obstacle its drag
-//! and lift, per probe its displacement, as Turek & Hron (2006) report them: over the last whole periods of the
-//! lift, mean = (max + min)/2, amplitude = (max − min)/2, the frequency from the
-//! period; for a steady flow the same over the run's last fifth (where what is left of
+//! and lift, per probe its displacement, as Turek & Hron (2006) report them: over the
+//! last whole periods of the lift, mean = (max + min)/2, amplitude = (max − min)/2, the
+//! frequency from the period; for a steady flow the same over the run's last fifth (where what is left of
 //! the start rings with the channel's sound waves, whose midrange is the steady value).
 //! A flow is periodic when its lift swings by more than [`PERIODIC_LIFT`] of its mean
 //! drag over the run's second half: shedding swings the lift by a third of the drag
@@ -73,14 +73,18 @@ pub(crate) fn history_record(
     })))
 }
 
+/// The least and largest of `v`.
+fn extent(v: &[f64]) -> (f64, f64) {
+    v.iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        })
+}
+
 /// The frequency of `v`'s upward crossings of its midrange over `rows`.
 fn crossing_frequency(time: &[f64], v: &[f64], rows: std::ops::Range<usize>) -> f64 {
     let (t, w) = (&time[rows.clone()], &v[rows]);
-    let (lo, hi) = w
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
-            (lo.min(x), hi.max(x))
-        });
+    let (lo, hi) = extent(w);
     let ups = upward_crossings(t, w, 0.5 * (lo + hi));
     match (ups.first(), ups.last()) {
         (Some(&(_, t0)), Some(&(_, t1))) if ups.len() >= 2 => (ups.len() - 1) as f64 / (t1 - t0),
@@ -90,9 +94,7 @@ fn crossing_frequency(time: &[f64], v: &[f64], rows: std::ops::Range<usize>) -> 
 
 /// Mean, amplitude, largest and last value of `v` over `rows`.
 fn statistics(v: &[f64], rows: std::ops::Range<usize>) -> serde_json::Value {
-    let window = &v[rows];
-    let hi = window.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let lo = window.iter().copied().fold(f64::INFINITY, f64::min);
+    let (lo, hi) = extent(&v[rows]);
     serde_json::json!({
         "mean": finite_or_null(0.5 * (hi + lo)),
         "amplitude": finite_or_null(0.5 * (hi - lo)),
@@ -142,17 +144,11 @@ fn obstacle(
     .into_iter()
     .map(|(row, t)| (row + second_half.start, t))
     .collect();
-    let swing = |v: &[f64]| {
-        let (lo, hi) = v
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
-                (lo.min(x), hi.max(x))
-            });
-        (0.5 * (hi - lo), 0.5 * (hi + lo))
-    };
-    let (lift_amplitude, _) = swing(&cl[second_half.clone()]);
-    let (_, drag_mean) = swing(&cd[second_half.clone()]);
-    let periodic = lift_amplitude > PERIODIC_LIFT * drag_mean.abs();
+    let ((lift_lo, lift_hi), (drag_lo, drag_hi)) = (
+        extent(&cl[second_half.clone()]),
+        extent(&cd[second_half.clone()]),
+    );
+    let periodic = 0.5 * (lift_hi - lift_lo) > PERIODIC_LIFT * 0.5 * (drag_hi + drag_lo).abs();
     let (rows, frequency) = match (crossings.first(), crossings.last()) {
         (Some(&(first, t0)), Some(&(last, t1))) if periodic && crossings.len() >= MIN_CROSSINGS => {
             (first..last, (crossings.len() - 1) as f64 / (t1 - t0))
@@ -227,5 +223,43 @@ mod tests {
         near(&r["cd"]["mean"], 4.0, 1e-3);
         near(&r["cd"]["amplitude"], 1.0, 1e-3);
         assert_eq!(r["periodic"], true);
+    }
+
+    /// A steady drag of 5.6 and lift of 0.011 that ring faintly (±0.3 % and ±1 % at
+    /// 0.4 Hz): not periodic, no frequency, the midrange over the last fifth.
+    #[test]
+    fn a_faintly_ringing_steady_force_is_steady_with_its_midrange() {
+        let dir = std::env::temp_dir().join(format!("lbrmt-steady-record-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut text = String::from(
+            "step,time_s,obstacle0_fx_n_per_m,obstacle0_fy_n_per_m,obstacle0_cd,obstacle0_cl\n",
+        );
+        for s in 0..2000 {
+            let t = s as f64 * 1e-2;
+            let ring = (std::f64::consts::TAU * 0.4 * t).sin();
+            let (drag, lift) = (5.6 + 0.0168 * ring, 0.011 + 1.1e-4 * ring);
+            text += &format!("{s},{t:e},{drag:e},{lift:e},{drag:e},{lift:e}\n");
+        }
+        std::fs::write(dir.join("history.csv"), &text).unwrap();
+        let units = Units {
+            dx: 0.01,
+            dt: 1e-2,
+            density: 1.0,
+        };
+        let reference = ForceReference {
+            velocity: 0.1,
+            length: 10.0,
+        };
+        let record = history_record(&dir, &[reference], 0, &units)
+            .unwrap()
+            .unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        let r = &record["obstacles"][0];
+        assert_eq!(r["periodic"], false);
+        assert!(r["frequency_hz"].is_null());
+        let cd = r["cd"]["mean"].as_f64().unwrap();
+        assert!((cd - 5.6).abs() < 1e-3, "C_D {cd}");
+        let from = r["from_s"].as_f64().unwrap();
+        assert!((from - 16.0).abs() < 1e-9, "from {from} s");
     }
 }
