@@ -176,32 +176,31 @@ fn obstacle(
 mod tests {
     use super::*;
 
-    /// A lift of 0.5 + 2 sin(2π 3 t) and a drag of 4 + cos(2π 6 t), sampled finely
-    /// after a start: the record must find 3 Hz, St = 3 D/Ū, and the means and
-    /// amplitudes of both.
-    #[test]
-    fn a_sinusoidal_lift_gives_its_frequency_mean_and_amplitude() {
-        let dir = std::env::temp_dir().join(format!("lbrmt-force-record-{}", std::process::id()));
+    /// The record of obstacle 0 whose drag and lift (force and coefficient alike) are
+    /// `force(t)` at `rows` rows `dt` apart, with Δx = 0.01 m, D = 10 nodes and Ū = 0.2
+    /// (lattice; 2 m/s at `dt` = 1 ms).
+    fn record_of(
+        name: &str,
+        rows: usize,
+        dt: f64,
+        force: impl Fn(f64) -> (f64, f64),
+    ) -> serde_json::Value {
+        let dir = std::env::temp_dir().join(format!("lbrmt-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let mut text = String::from(
             "step,time_s,obstacle0_fx_n_per_m,obstacle0_fy_n_per_m,obstacle0_cd,obstacle0_cl\n",
         );
-        let tau = std::f64::consts::TAU;
-        for s in 0..4000 {
-            let t = s as f64 * 1e-3;
-            let (lift, drag) = (
-                0.5 + 2.0 * (tau * 3.0 * t).sin(),
-                4.0 + (tau * 6.0 * t).cos(),
-            );
+        for s in 0..rows {
+            let t = s as f64 * dt;
+            let (drag, lift) = force(t);
             text += &format!("{s},{t:e},{drag:e},{lift:e},{drag:e},{lift:e}\n");
         }
         std::fs::write(dir.join("history.csv"), &text).unwrap();
         let units = Units {
             dx: 0.01,
-            dt: 1e-3,
+            dt,
             density: 1.0,
         };
-        // D = 10 nodes = 0.1 m, Ū = 0.2 lattice = 2 m/s.
         let reference = ForceReference {
             velocity: 0.2,
             length: 10.0,
@@ -210,7 +209,21 @@ mod tests {
             .unwrap()
             .unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
-        let r = &record["obstacles"][0];
+        record["obstacles"][0].clone()
+    }
+
+    /// A lift of 0.5 + 2 sin(2π 3 t) and a drag of 4 + cos(2π 6 t), sampled finely: the
+    /// record must find 3 Hz, St = 3 D/Ū (D = 0.1 m, Ū = 2 m/s), and the means and
+    /// amplitudes of both.
+    #[test]
+    fn a_sinusoidal_lift_gives_its_frequency_mean_and_amplitude() {
+        let tau = std::f64::consts::TAU;
+        let r = &record_of("periodic-record", 4000, 1e-3, |t| {
+            (
+                4.0 + (tau * 6.0 * t).cos(),
+                0.5 + 2.0 * (tau * 3.0 * t).sin(),
+            )
+        });
         let near = |v: &serde_json::Value, want: f64, tol: f64| {
             let v = v.as_f64().unwrap();
             assert!((v - want).abs() < tol, "{v} against {want}");
@@ -229,32 +242,10 @@ mod tests {
     /// 0.4 Hz): not periodic, no frequency, the midrange over the last fifth.
     #[test]
     fn a_faintly_ringing_steady_force_is_steady_with_its_midrange() {
-        let dir = std::env::temp_dir().join(format!("lbrmt-steady-record-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let mut text = String::from(
-            "step,time_s,obstacle0_fx_n_per_m,obstacle0_fy_n_per_m,obstacle0_cd,obstacle0_cl\n",
-        );
-        for s in 0..2000 {
-            let t = s as f64 * 1e-2;
+        let r = &record_of("steady-record", 2000, 1e-2, |t| {
             let ring = (std::f64::consts::TAU * 0.4 * t).sin();
-            let (drag, lift) = (5.6 + 0.0168 * ring, 0.011 + 1.1e-4 * ring);
-            text += &format!("{s},{t:e},{drag:e},{lift:e},{drag:e},{lift:e}\n");
-        }
-        std::fs::write(dir.join("history.csv"), &text).unwrap();
-        let units = Units {
-            dx: 0.01,
-            dt: 1e-2,
-            density: 1.0,
-        };
-        let reference = ForceReference {
-            velocity: 0.1,
-            length: 10.0,
-        };
-        let record = history_record(&dir, &[reference], 0, &units)
-            .unwrap()
-            .unwrap();
-        std::fs::remove_dir_all(&dir).unwrap();
-        let r = &record["obstacles"][0];
+            (5.6 + 0.0168 * ring, 0.011 + 1.1e-4 * ring)
+        });
         assert_eq!(r["periodic"], false);
         assert!(r["frequency_hz"].is_null());
         let cd = r["cd"]["mean"].as_f64().unwrap();
