@@ -9,7 +9,7 @@
 //! order. Mathematically it is the reference's `f − ω(f − f^eq) + S`; the rounding
 //! differs by a few ulps, which the agreement tests bound by [`REORDERED_ULPS`] (SPEC §8).
 
-use crate::d2q9::Q;
+use crate::d2q9::{OPP, Q};
 use crate::isa::{Isa, Kernel, Level, dispatch};
 use crate::lanes::Lanes;
 use crate::reference::{Force, Relaxation};
@@ -329,17 +329,44 @@ fn in_place_by_width<I: Isa, F: ForceAt, R: OmegaAt>(
         read.iter().chain(&write).all(|&a| a < Q),
         "read and write must name arrays 0..9"
     );
+    let out = (rho, ux, uy);
+    // Both kinds of AA step write q where they read q̄ (write = read ∘ OPP), so with the
+    // arrays in the order read names them every load and store reaches a fixed array:
+    // nine slices the loop keeps in registers, where a permutation known only at run
+    // time has it look each array up in memory at every access.
+    if is_permutation(&read) && (0..Q).all(|q| write[q] == read[OPP[q]]) {
+        let mut taken = arrays.map(Some);
+        let by_read: [&mut [f64]; Q] =
+            std::array::from_fn(|q| taken[read[q]].take().expect("read is a permutation"));
+        let mut io = ReadOrder(by_read);
+        match width {
+            Width::Scalar => run_row::<I::X1, I::X1, false, _, _, _>(&mut io, out, force, relax),
+            Width::X4 => run_row::<I::X4, I::X1, false, _, _, _>(&mut io, out, force, relax),
+            Width::X8 => run_row::<I::X8, I::X1, false, _, _, _>(&mut io, out, force, relax),
+        }
+        return;
+    }
     let mut io = InPlace {
         arrays: &mut arrays,
         read,
         write,
     };
-    let out = (rho, ux, uy);
     match width {
         Width::Scalar => run_row::<I::X1, I::X1, false, _, _, _>(&mut io, out, force, relax),
         Width::X4 => run_row::<I::X4, I::X1, false, _, _, _>(&mut io, out, force, relax),
         Width::X8 => run_row::<I::X8, I::X1, false, _, _, _>(&mut io, out, force, relax),
     }
+}
+
+/// Whether `map` names each of the arrays 0..9 once.
+fn is_permutation(map: &[usize; Q]) -> bool {
+    let mut seen = [false; Q];
+    for &a in map {
+        if a >= Q || std::mem::replace(&mut seen[a], true) {
+            return false;
+        }
+    }
+    true
 }
 
 /// Where a pack's populations come from and go to.
@@ -400,6 +427,26 @@ impl Populations for InPlace<'_, '_> {
                 k,
             )
         }
+    }
+}
+
+/// One buffer's arrays in the order the step reads them: population q is read from
+/// `self.0[q]` and written, collided, to `self.0[OPP[q]]` (an AA step whose
+/// `write = read ∘ OPP`).
+struct ReadOrder<'a>([&'a mut [f64]; Q]);
+
+impl Populations for ReadOrder<'_> {
+    #[inline(always)]
+    unsafe fn load<V: Lanes>(&self, q: usize, k: usize) -> V {
+        // SAFETY: every array holds n nodes (checked in `in_place_by_width`), q < Q at
+        // every call, and k + WIDTH <= n.
+        unsafe { V::load_unchecked(self.0.get_unchecked(q), k) }
+    }
+
+    #[inline(always)]
+    unsafe fn store<V: Lanes, const STREAM: bool>(&mut self, q: usize, k: usize, v: V) {
+        // SAFETY: as for `load`; OPP[q] < Q.
+        unsafe { v.store_unchecked(self.0.get_unchecked_mut(OPP[q]), k) }
     }
 }
 
