@@ -270,8 +270,20 @@ impl WindowedBody {
             (b.bottom, 1, 0.0, 1.0),
             (b.top, 1, n[1], -1.0),
         ] {
-            // Inlets and outlets are not walls: no repulsion from them.
-            if side.is_wall() {
+            // Inlets and outlets are not walls: no repulsion from them. A wall out of
+            // reach of every node of the window pushes none of them (s ≥ 1 below).
+            let (first, last) = (
+                self.origin[axis] as f64 + 0.5,
+                (self.origin[axis] + self.size[axis] as isize) as f64 - 0.5,
+            );
+            let nearest = if at <= first {
+                first - at
+            } else if at >= last {
+                at - last
+            } else {
+                0.0
+            };
+            if side.is_wall() && nearest < range {
                 walls.push((axis, at, away));
             }
         }
@@ -289,6 +301,9 @@ impl WindowedBody {
                 })
             })
             .collect();
+        if walls.is_empty() && near.is_empty() {
+            return;
+        }
         let [fx, fy] = &mut self.work.force;
         for j in 0..h {
             for i in 0..w {
