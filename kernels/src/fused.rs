@@ -335,9 +335,12 @@ fn in_place_by_width<I: Isa, F: ForceAt, R: OmegaAt>(
     // nine slices the loop keeps in registers, where a permutation known only at run
     // time has it look each array up in memory at every access.
     if is_permutation(&read) && (0..Q).all(|q| write[q] == read[OPP[q]]) {
-        let mut taken = arrays.map(Some);
-        let by_read: [&mut [f64]; Q] =
-            std::array::from_fn(|q| taken[read[q]].take().expect("read is a permutation"));
+        // A loop rather than `from_fn`: a closure is not inlined into the level's
+        // `#[target_feature]` function (see `node_pack`).
+        let mut by_read: [&mut [f64]; Q] = Default::default();
+        for q in 0..Q {
+            by_read[q] = std::mem::take(&mut arrays[read[q]]);
+        }
         let mut io = ReadOrder(by_read);
         match width {
             Width::Scalar => run_row::<I::X1, I::X1, false, _, _, _>(&mut io, out, force, relax),
