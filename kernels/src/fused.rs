@@ -342,22 +342,29 @@ fn in_place_by_width<I: Isa, F: ForceAt, R: OmegaAt>(
             by_read[q] = std::mem::take(&mut arrays[read[q]]);
         }
         let mut io = ReadOrder(by_read);
-        match width {
-            Width::Scalar => run_row::<I::X1, I::X1, false, _, _, _>(&mut io, out, force, relax),
-            Width::X4 => run_row::<I::X4, I::X1, false, _, _, _>(&mut io, out, force, relax),
-            Width::X8 => run_row::<I::X8, I::X1, false, _, _, _>(&mut io, out, force, relax),
-        }
-        return;
+        return run_in_place::<I, _, F, R>(width, &mut io, out, force, relax);
     }
     let mut io = InPlace {
         arrays: &mut arrays,
         read,
         write,
     };
+    run_in_place::<I, _, F, R>(width, &mut io, out, force, relax);
+}
+
+/// The in-place row through `io` in packs of `width`.
+#[inline(always)]
+fn run_in_place<I: Isa, P: Populations, F: ForceAt, R: OmegaAt>(
+    width: Width,
+    io: &mut P,
+    out: (&mut [f64], &mut [f64], &mut [f64]),
+    force: &F,
+    relax: &R,
+) {
     match width {
-        Width::Scalar => run_row::<I::X1, I::X1, false, _, _, _>(&mut io, out, force, relax),
-        Width::X4 => run_row::<I::X4, I::X1, false, _, _, _>(&mut io, out, force, relax),
-        Width::X8 => run_row::<I::X8, I::X1, false, _, _, _>(&mut io, out, force, relax),
+        Width::Scalar => run_row::<I::X1, I::X1, false, _, _, _>(io, out, force, relax),
+        Width::X4 => run_row::<I::X4, I::X1, false, _, _, _>(io, out, force, relax),
+        Width::X8 => run_row::<I::X8, I::X1, false, _, _, _>(io, out, force, relax),
     }
 }
 
