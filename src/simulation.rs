@@ -17,6 +17,7 @@ use history::HistoryLog;
 use lbrmt_kernels::Level;
 use lbrmt_kernels::fused::{Stores, Width};
 use lbrmt_kernels::{Specialisation, Variant};
+use relaxation::Collided;
 
 mod bodies;
 mod excess;
@@ -25,6 +26,7 @@ mod health;
 mod history;
 mod overlap;
 pub(crate) mod phases;
+mod relaxation;
 mod state;
 
 pub use bodies::BodyMotion;
@@ -685,6 +687,7 @@ impl Simulation {
         match kernel.fused_parts() {
             None => {
                 reference_step(&mut self.lattice, &self.coefficients);
+                self.relax_body_density(Collided::AtNode);
                 let boundaries = self.next_boundaries();
                 fill_ghosts(&mut self.lattice, &boundaries);
                 self.fill_obstacle_links();
@@ -698,6 +701,7 @@ impl Simulation {
                     &self.coefficients,
                     self.boundaries.periodic_x(),
                 );
+                self.relax_body_density(Collided::AtNode);
                 let boundaries = self.next_boundaries();
                 fill_ghosts_but_periodic_x(&mut self.lattice, &boundaries);
                 self.fill_obstacle_links();
@@ -722,6 +726,10 @@ impl Simulation {
             kind,
             self.boundaries.periodic_x(),
         );
+        self.relax_body_density(match kind {
+            InPlaceStep::Stream => Collided::Streamed,
+            InPlaceStep::Local => Collided::AtNode,
+        });
         self.in_place_boundaries(kind);
         self.step_done();
     }

@@ -274,6 +274,16 @@ fn malformed_case_files_are_refused_by_name() {
             vec!["bodies[0].tau_in_shell", "needs the body's own tau"],
         ),
         (
+            "density-relaxation-above-one",
+            cylinder_with(
+                "\n[[bodies]]\nshear_modulus = 0.1\nbulk_modulus = 0.0\ndensity_relaxation = 1.5\n[bodies.shape.disc]\ncenter = [1.0, 0.2]\nradius = 0.03\n",
+            ),
+            vec![
+                "bodies[0].density_relaxation = 1.5",
+                "between 0 (off) and 1",
+            ],
+        ),
+        (
             "probe-outside",
             cylinder_with(
                 "\n[[bodies]]\nshear_modulus = 0.1\nbulk_modulus = 0.0\n[bodies.shape.disc]\ncenter = [1.0, 0.2]\nradius = 0.03\n[[probes]]\npoint = [1.5, 0.2]\n",

@@ -287,6 +287,10 @@ pub struct BodySpec {
     /// thin stiff body needs at a fluid τ near ½); default false.
     #[serde(default, skip_serializing_if = "is_false")]
     pub tau_in_shell: bool,
+    /// The fraction of the gap between the fluid's density in the body and its map's
+    /// closed each step, 0 to 1; default 0 (off). See [`crate::Body::density_relaxation`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density_relaxation: Option<f64>,
     /// Layers of the extrapolation band; default ceil(w) + 3.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub band_layers: Option<u8>,

@@ -61,6 +61,7 @@ fn turek_hron(
         tau: Some(tau_s),
         band_layers: None,
         tau_in_shell: true,
+        density_relaxation: None,
         anchor: None,
         clamped_to: Some(0),
     }];
@@ -83,6 +84,7 @@ fn stiff_disc(center: [f64; 2], radius: f64, shear_modulus: f64, density: f64) -
         tau: Some(1.0),
         band_layers: None,
         tau_in_shell: false,
+        density_relaxation: None,
         anchor: None,
         clamped_to: None,
     }
@@ -189,6 +191,7 @@ fn rotor_body(center: [f64; 2], amplitude: f64) -> BodySpec {
         tau: None,
         band_layers: None,
         tau_in_shell: false,
+        density_relaxation: None,
         anchor: Some(AnchorSpec {
             radius: 0.05,
             amplitude,
@@ -291,6 +294,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 tau: None,
                 band_layers: None,
                 tau_in_shell: false,
+                density_relaxation: None,
                 anchor: None,
                 clamped_to: None,
             }],
@@ -320,6 +324,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 tau: None,
                 band_layers: None,
                 tau_in_shell: false,
+                density_relaxation: None,
                 anchor: None,
                 clamped_to: None,
             }];
@@ -400,6 +405,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 tau: None,
                 band_layers: None,
                 tau_in_shell: false,
+                density_relaxation: None,
                 anchor: None,
                 clamped_to: None,
             }],

@@ -421,6 +421,7 @@ impl Case {
             body.density = density_ratio;
             body.tau = b.tau;
             body.tau_in_shell = b.tau_in_shell;
+            body.density_relaxation = b.density_relaxation.unwrap_or(0.0);
             body.band_layers = b.band_layers;
             let p = |v: [f64; 2]| [units.length(v[0]), units.length(v[1])];
             body.shape = b.shape.body_shape(|v| units.length(v));
@@ -654,6 +655,7 @@ impl Case {
                             density: array.density,
                             tau: array.tau,
                             tau_in_shell: array.tau_in_shell,
+                            density_relaxation: None,
                             band_layers: array.band_layers,
                             anchor: None,
                             clamped_to: None,

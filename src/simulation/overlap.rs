@@ -35,13 +35,13 @@ impl Simulation {
     pub(super) fn can_overlap(&self) -> bool {
         // One body, free, of the fluid's density, and nothing for it to touch: the
         // overlapped step has no place for the other bodies' contact, wall repulsion or
-        // the excess density.
+        // the excess density, nor for the density relaxation.
         self.solids.len() == 1
             && !self.contact.walls
             && self
                 .solids
                 .iter()
-                .all(|w| !w.is_anchored() && !w.has_own_density())
+                .all(|w| !w.is_anchored() && !w.has_own_density() && w.density_relaxation() == 0.0)
     }
 
     /// The solid step and then one in-place half step of kind `kind`, with the rows away

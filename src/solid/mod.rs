@@ -92,6 +92,13 @@ pub struct Body {
     /// "The blur shell's τ"). It makes the fluid within w of the body as viscous as the
     /// body: a small change of the answer that falls with Δx.
     pub tau_in_shell: bool,
+    /// The fraction a of the gap between the fluid's density in the body and the one its
+    /// map gives (ρ_rest/J) closed each step, from 0 (off) to 1: after each collision
+    /// every solid node takes δρ = −a (ρ − ρ_rest/J), less the body's mean of it so
+    /// that its mass is kept, as rest-weighted populations w_i δρ (no momentum). It ties
+    /// the fluid's mass in a body to its map, which nothing else does (`docs/method.md`,
+    /// "Tying the body's mass to its map"); a departure from SPEC.
+    pub density_relaxation: f64,
     /// The displacement d = x − ξ at t = 0, row-major (`j * nx + i`), x and y
     /// components; `None` starts from ξ = x.
     pub initial_displacement: Option<[Vec<f64>; 2]>,
@@ -121,6 +128,7 @@ impl Body {
             density: 1.0,
             tau: None,
             tau_in_shell: false,
+            density_relaxation: 0.0,
             initial_displacement: None,
             filter_velocity: true,
             band_layers: None,
@@ -233,6 +241,13 @@ pub(crate) fn validate(bodies: &[Body], boundaries: &Boundaries, extent: [usize;
                 name("tau_in_shell"),
                 "true",
                 "needs the body's own tau (the shell takes the body's τ)",
+            ));
+        }
+        if !(0.0..=1.0).contains(&body.density_relaxation) {
+            return Err(Error::out_of_range(
+                name("density_relaxation"),
+                body.density_relaxation,
+                "must be between 0 (off) and 1 (the fraction of the gap closed each step)",
             ));
         }
         if let Some(layers) = body.band_layers

@@ -122,7 +122,7 @@ impl WindowedBody {
 
     /// Whether window node `k` is off the window's edge and its four neighbours have d:
     /// what [`WindowedBody::map_determinant`] and the distortion's gradient read.
-    fn has_centred_stencil(&self, k: usize) -> bool {
+    pub(super) fn has_centred_stencil(&self, k: usize) -> bool {
         let [w, h] = self.size;
         let (a, b) = (k % w, k / w);
         let has = |k: usize| self.layer[k] != NO_LAYER;

@@ -17,6 +17,7 @@ mod diagnostics;
 mod force;
 mod motion;
 mod probe;
+mod relaxation;
 mod scatter;
 mod velocity;
 
@@ -148,6 +149,9 @@ pub(crate) struct WindowedBody {
     material: Material,
     /// The body's density over the fluid's.
     density: f64,
+    /// The fraction of its fluid's density gap to its map's closed each step
+    /// ([`Body::density_relaxation`]); 0 off.
+    density_relaxation: f64,
     layers: u8,
     blur: f64,
     filter: bool,
@@ -301,6 +305,7 @@ impl WindowedBody {
                 .ok_or_else(|| solid_error(index, "the body has no shape".into()))?,
             material: body.material,
             density: body.density,
+            density_relaxation: body.density_relaxation,
             layers,
             blur: BLUR_HALF_WIDTH,
             filter: body.filter_velocity,

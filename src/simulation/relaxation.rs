@@ -1,0 +1,79 @@
+//! The bodies' density relaxation ([`crate::Body::density_relaxation`]), applied to the
+//! post-collision populations after each step's kernel and before its boundary pass, so
+//! that the ghost fill, the folds and the obstacles' links see the relaxed populations
+//! as they see any other post-collision state. Wherever a layout keeps population q of
+//! node x, it takes the same w_q δρ(x) in one addition, so the two-buffer and in-place
+//! kernels keep their identical bits.
+
+use super::Simulation;
+use crate::lattice::{Field, HALO};
+use lbrmt_kernels::d2q9::{CX, CY, OPP, Q, W};
+
+/// Where the kernel just run left the post-collision population q of node x.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Collided {
+    /// At x in q's array: the two-buffer step and the in-place local half.
+    AtNode,
+    /// At x + c_q in the array of q̄: the in-place streaming half.
+    Streamed,
+}
+
+impl Simulation {
+    /// Adds each relaxing body's w_q δρ to the post-collision populations, δρ from
+    /// [`crate::solid::WindowedBody::density_gaps`] over the body's nodes outside the
+    /// obstacles, less its mean there (the body's mass is kept to round-off), the bodies
+    /// in order (the bits do not depend on the threads). Nodes with a link to an
+    /// obstacle are left out: held near a density of the map's there, they keep a
+    /// steady density gradient along the links that the links' interpolated
+    /// bounce-back turns into a steady gain or loss of mass (8e-4 of
+    /// `docs/cases/clamped-disc.toml`'s over its run, whether the node's δρ goes to
+    /// its rest population or to all nine), where left free they settle.
+    pub(super) fn relax_body_density(&mut self, collided: Collided) {
+        if self.solids.iter().all(|w| w.density_relaxation() == 0.0) {
+            return;
+        }
+        let domain = self.domain();
+        let shape = domain.shape;
+        let covered = |i: isize, j: isize| {
+            self.obstacles.as_ref().is_some_and(|links| {
+                (0..shape.nx as isize).contains(&i)
+                    && (0..shape.ny as isize).contains(&j)
+                    && links.covers(j as usize * shape.nx + i as usize)
+            })
+        };
+        let mut gaps = Vec::new();
+        let mut nodes = Vec::new();
+        for w in &self.solids {
+            gaps.clear();
+            w.density_gaps(&domain, self.lattice.field(Field::Rho), &mut gaps);
+            nodes.clear();
+            for &(g, d) in &gaps {
+                let (i, j) = (
+                    (g % shape.stride) as isize - HALO as isize,
+                    (g / shape.stride) as isize - HALO as isize,
+                );
+                if (0..Q).all(|q| !covered(i + CX[q] as isize, j + CY[q] as isize)) {
+                    nodes.push((g, d));
+                }
+            }
+            if nodes.is_empty() {
+                continue;
+            }
+            let mean = nodes.iter().map(|&(_, d)| d).sum::<f64>() / nodes.len() as f64;
+            let f = self.lattice.current_mut();
+            for &(g, d) in &nodes {
+                let d = d - mean;
+                for q in 0..Q {
+                    let (array, at) = match collided {
+                        Collided::AtNode => (q, g),
+                        Collided::Streamed => {
+                            let offset = CX[q] as isize + CY[q] as isize * shape.stride as isize;
+                            (OPP[q], g.wrapping_add_signed(offset))
+                        }
+                    };
+                    f[array][at] += W[q] * d;
+                }
+            }
+        }
+    }
+}
