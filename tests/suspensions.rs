@@ -319,7 +319,7 @@ fn drag_in_the_disc_frame(speed: f64) -> f64 {
 
 /// `settle`'s soft disc against a fixed no-slip disc of the same size in the same
 /// channel and fluid: its terminal speed (the mean over the run's last fifth, on the
-/// plateau it has reached by then) within 12 % of the speed at which the fixed disc, in
+/// plateau it has reached by then) within 5 % of the speed at which the fixed disc, in
 /// its own frame, feels the disc's weight less its buoyancy. That speed comes from two runs
 /// of `docs/cases/settle-frame.toml` bracketing it, interpolated; both discs are 20
 /// nodes across. This is the coupling's error at that resolution, independent of the
@@ -357,7 +357,7 @@ fn settle_approaches_the_terminal_speed_of_a_fixed_no_slip_disc() {
         reynolds(rigid)
     );
     assert!(
-        (soft / rigid - 1.0).abs() < 0.12,
+        (soft / rigid - 1.0).abs() < 0.05,
         "the soft disc settles at {soft} m/s, the no-slip one at {rigid}"
     );
 }

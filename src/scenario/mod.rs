@@ -329,6 +329,10 @@ pub struct BodyArraySpec {
     /// With `tau`: the discs' τ over their blur shells too; default false.
     #[serde(default, skip_serializing_if = "is_false")]
     pub tau_in_shell: bool,
+    /// The discs' density relaxation, 0 to 1; default 0 (off). See
+    /// [`crate::Body::density_relaxation`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density_relaxation: Option<f64>,
     /// Layers of the extrapolation band; default ceil(w) + 3.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub band_layers: Option<u8>,

@@ -61,7 +61,7 @@ fn turek_hron(
         tau: Some(tau_s),
         band_layers: None,
         tau_in_shell: true,
-        density_relaxation: None,
+        density_relaxation: PRESET_DENSITY_RELAXATION,
         anchor: None,
         clamped_to: Some(0),
     }];
@@ -71,6 +71,11 @@ fn turek_hron(
     }];
     case
 }
+
+/// The density relaxation of the presets' bodies that travel or sit in a flow: it keeps
+/// their fluid's mass on their map, which without it comes apart from the map as the
+/// flow passes (`docs/method.md`, "Tying the body's mass to its map").
+const PRESET_DENSITY_RELAXATION: Option<f64> = Some(0.1);
 
 /// A stiff disc of water-like density ratio `density / 1000` for the settling cases:
 /// κ = 0 and τ_s = 1, where the stability envelope admits the largest G (the solid
@@ -84,7 +89,7 @@ fn stiff_disc(center: [f64; 2], radius: f64, shear_modulus: f64, density: f64) -
         tau: Some(1.0),
         band_layers: None,
         tau_in_shell: false,
-        density_relaxation: None,
+        density_relaxation: PRESET_DENSITY_RELAXATION,
         anchor: None,
         clamped_to: None,
     }
@@ -362,8 +367,9 @@ pub fn preset(name: &str) -> Result<Case> {
         // Turek & Hron 2006, FSI1: steady. 8 nodes across the beam; τ_f = 0.506 puts its
         // lattice G at 0.0125, which the beam holds with its own τ_s = 1.5 over its blur
         // shell too (without the shell it blows up: FSI1 is steady, so the solid
-        // viscosity does not change its answer; docs/method.md).
-        "turek-hron-fsi1" => turek_hron(name, 0.2, (5e5, None), (0.506, 1.5), 1_280_000),
+        // viscosity does not change its answer; docs/method.md). With its fluid tied to its
+        // map the beam is at rest from 7 s; 10 s of flow.
+        "turek-hron-fsi1" => turek_hron(name, 0.2, (5e5, None), (0.506, 1.5), 800_000),
         // FSI2: μ_s = 0.5 MPa, ρ_s = 10 ρ_f, Ū = 1 m/s (Re 100), periodic. The same grid;
         // τ_f = 0.506 puts the lattice G at 0.0125 again, which the bulk envelope admits
         // at ρ_s/ρ_f = 10 from τ_s = 0.55. The beam's interface is less stable than its
@@ -371,12 +377,22 @@ pub fn preset(name: &str) -> Result<Case> {
         // 1.5, the least τ_s tried that does not, stops at 6.7 s, the excess density
         // feeding back at the beam's corners (docs/method.md, "The heavy beam, FSI2").
         // τ_s = 1.5 damps the 2 Hz mode in some 3.8 s, 7.6 periods. 15 s of flow.
-        "turek-hron-fsi2" => turek_hron(name, 1.0, (5e5, Some(1.0e4)), (0.506, 1.5), 1_200_000),
+        // Its beam goes without the density relaxation: not measured on it.
+        "turek-hron-fsi2" => {
+            let mut case = turek_hron(name, 1.0, (5e5, Some(1.0e4)), (0.506, 1.5), 1_200_000);
+            case.bodies[0].density_relaxation = None;
+            case
+        }
         // FSI3: μ_s = 2 MPa, Ū = 2 m/s (Re 200), periodic. The same grid; τ_f = 0.503 puts
         // the lattice G at 0.0125 again, and τ_s = 0.8 is the least τ whose envelope
         // admits it: a Kelvin–Voigt viscosity that damps the 5.3 Hz mode in some 36 s,
-        // 190 periods (docs/method.md). 10 s of flow.
-        "turek-hron-fsi3" => turek_hron(name, 2.0, (2e6, None), (0.503, 0.8), 1_600_000),
+        // 190 periods (docs/method.md). 10 s of flow. Without the density relaxation: over
+        // 3.5–4.5 s it made the forces ring harder (docs/method.md, "The oscillating case").
+        "turek-hron-fsi3" => {
+            let mut case = turek_hron(name, 2.0, (2e6, None), (0.503, 0.8), 1_600_000);
+            case.bodies[0].density_relaxation = None;
+            case
+        }
         "cavity-disc" => Case {
             name: name.into(),
             domain: DomainSpec {
@@ -500,6 +516,9 @@ pub fn preset(name: &str) -> Result<Case> {
                 tau: None,
                 band_layers: None,
                 tau_in_shell: false,
+                // With 0.1 the run stopped at step 42 350, a light disc's neighbourhood
+                // past the Mach check (docs/method.md, "The suspension presets").
+                density_relaxation: None,
             };
             Case {
                 name: name.into(),

@@ -655,7 +655,7 @@ impl Case {
                             density: array.density,
                             tau: array.tau,
                             tau_in_shell: array.tau_in_shell,
-                            density_relaxation: None,
+                            density_relaxation: array.density_relaxation,
                             band_layers: array.band_layers,
                             anchor: None,
                             clamped_to: None,
