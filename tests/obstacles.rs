@@ -360,7 +360,7 @@ fn the_turek_hron_preset_builds_with_its_clamp_and_probe() {
     let resolved = case.resolve().unwrap();
     assert_eq!(resolved.config.bodies[0].clamped_to, Some(0));
     assert!(resolved.config.bodies[0].tau_in_shell);
-    assert_eq!(resolved.config.bodies[0].density_relaxation, 0.1);
+    assert_eq!(resolved.config.bodies[0].density_relaxation, 0.01);
     let tip = resolved.config.probes[0].point;
     assert!((tip[0] * resolved.units.dx - 0.6).abs() < 1e-12, "{tip:?}");
     let sim = Simulation::new(resolved.config).unwrap();

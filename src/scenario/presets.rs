@@ -75,7 +75,7 @@ fn turek_hron(
 /// The density relaxation of the presets' bodies that travel or sit in a flow: it keeps
 /// their fluid's mass on their map, which without it comes apart from the map as the
 /// flow passes (`docs/method.md`, "Tying the body's mass to its map").
-const PRESET_DENSITY_RELAXATION: Option<f64> = Some(0.1);
+const PRESET_DENSITY_RELAXATION: Option<f64> = Some(0.01);
 
 /// A stiff disc of water-like density ratio `density / 1000` for the settling cases:
 /// κ = 0 and τ_s = 1, where the stability envelope admits the largest G (the solid
