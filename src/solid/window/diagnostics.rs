@@ -102,6 +102,16 @@ impl WindowedBody {
     /// left out. 0 if no node has the stencil.
     pub fn density_mismatch(&self, domain: &Domain, rho: &[f64]) -> f64 {
         let mut worst = 0.0_f64;
+        self.for_each_map_density(domain, |g, target| {
+            worst = worst.max((rho[g] / target - 1.0).abs());
+        });
+        worst
+    }
+
+    /// Calls `f(g, ρ_rest det ∇ξ)` for each solid node (φ < 0) whose centred stencil has
+    /// d and that is not on its clamp, g its grid index: the density the map gives the
+    /// node's fluid (ρ_rest/J).
+    pub(super) fn for_each_map_density(&self, domain: &Domain, mut f: impl FnMut(usize, f64)) {
         self.for_each_run(domain, |k0, g0, len| {
             for n in 0..len {
                 let k = k0 + n;
@@ -113,16 +123,14 @@ impl WindowedBody {
                     continue;
                 }
                 let rest = 1.0 + smoothed_heaviside(self.phi[k], self.blur) * (self.density - 1.0);
-                let mismatch = rho[g0 + n] / (self.map_determinant(k) * rest) - 1.0;
-                worst = worst.max(mismatch.abs());
+                f(g0 + n, self.map_determinant(k) * rest);
             }
         });
-        worst
     }
 
     /// Whether window node `k` is off the window's edge and its four neighbours have d:
     /// what [`WindowedBody::map_determinant`] and the distortion's gradient read.
-    pub(super) fn has_centred_stencil(&self, k: usize) -> bool {
+    fn has_centred_stencil(&self, k: usize) -> bool {
         let [w, h] = self.size;
         let (a, b) = (k % w, k / w);
         let has = |k: usize| self.layer[k] != NO_LAYER;
