@@ -104,7 +104,8 @@ fn the_relaxation_gives_the_same_bits_in_place_and_in_two_buffers_on_one_or_two_
 /// (each body's δρ sums to zero) and no momentum (rest-weighted populations carry
 /// none): a soft disc of twice the fluid's density, deformed by a decaying shear wave,
 /// keeps the box's mass to 1e-13 and its momentum to 1e-13 of the largest ρ|u| sum,
-/// while its fluid's density is pulled toward its map's.
+/// while its fluid's density is pulled toward its map's (the mismatch below 2e-3,
+/// where without the relaxation it reaches 1.1e-2).
 #[test]
 fn the_relaxation_keeps_mass_and_momentum() {
     let (n, tau) = (64usize, 0.8);

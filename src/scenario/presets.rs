@@ -61,7 +61,7 @@ fn turek_hron(
         tau: Some(tau_s),
         band_layers: None,
         tau_in_shell: true,
-        density_relaxation: PRESET_DENSITY_RELAXATION,
+        density_relaxation: None,
         anchor: None,
         clamped_to: Some(0),
     }];
@@ -369,7 +369,11 @@ pub fn preset(name: &str) -> Result<Case> {
         // shell too (without the shell it blows up: FSI1 is steady, so the solid
         // viscosity does not change its answer; docs/method.md). With its fluid tied to its
         // map the beam is at rest from 7 s; 10 s of flow.
-        "turek-hron-fsi1" => turek_hron(name, 0.2, (5e5, None), (0.506, 1.5), 800_000),
+        "turek-hron-fsi1" => {
+            let mut case = turek_hron(name, 0.2, (5e5, None), (0.506, 1.5), 800_000);
+            case.bodies[0].density_relaxation = PRESET_DENSITY_RELAXATION;
+            case
+        }
         // FSI2: μ_s = 0.5 MPa, ρ_s = 10 ρ_f, Ū = 1 m/s (Re 100), periodic. The same grid;
         // τ_f = 0.506 puts the lattice G at 0.0125 again, which the bulk envelope admits
         // at ρ_s/ρ_f = 10 from τ_s = 0.55. The beam's interface is less stable than its
@@ -378,21 +382,13 @@ pub fn preset(name: &str) -> Result<Case> {
         // feeding back at the beam's corners (docs/method.md, "The heavy beam, FSI2").
         // τ_s = 1.5 damps the 2 Hz mode in some 3.8 s, 7.6 periods. 15 s of flow.
         // Its beam goes without the density relaxation: not measured on it.
-        "turek-hron-fsi2" => {
-            let mut case = turek_hron(name, 1.0, (5e5, Some(1.0e4)), (0.506, 1.5), 1_200_000);
-            case.bodies[0].density_relaxation = None;
-            case
-        }
+        "turek-hron-fsi2" => turek_hron(name, 1.0, (5e5, Some(1.0e4)), (0.506, 1.5), 1_200_000),
         // FSI3: μ_s = 2 MPa, Ū = 2 m/s (Re 200), periodic. The same grid; τ_f = 0.503 puts
         // the lattice G at 0.0125 again, and τ_s = 0.8 is the least τ whose envelope
         // admits it: a Kelvin–Voigt viscosity that damps the 5.3 Hz mode in some 36 s,
         // 190 periods (docs/method.md). 10 s of flow. Without the density relaxation: over
         // 3.5–4.5 s it made the forces ring harder (docs/method.md, "The oscillating case").
-        "turek-hron-fsi3" => {
-            let mut case = turek_hron(name, 2.0, (2e6, None), (0.503, 0.8), 1_600_000);
-            case.bodies[0].density_relaxation = None;
-            case
-        }
+        "turek-hron-fsi3" => turek_hron(name, 2.0, (2e6, None), (0.503, 0.8), 1_600_000),
         "cavity-disc" => Case {
             name: name.into(),
             domain: DomainSpec {

@@ -25,9 +25,8 @@ impl Simulation {
     /// in order (the bits do not depend on the threads). Nodes with a link to an
     /// obstacle are left out: held near a density of the map's there, they keep a
     /// steady density gradient along the links that the links' interpolated
-    /// bounce-back turns into a steady gain or loss of mass (8e-4 of
-    /// `docs/cases/clamped-disc.toml`'s over its run, whether the node's δρ goes to
-    /// its rest population or to all nine), where left free they settle.
+    /// bounce-back turns into a steady gain or loss of mass (`docs/method.md`, "Tying
+    /// the body's mass to its map"), where left free they settle.
     pub(super) fn relax_body_density(&mut self, collided: Collided) {
         if self.solids.iter().all(|w| w.density_relaxation() == 0.0) {
             return;
@@ -42,26 +41,22 @@ impl Simulation {
             })
         };
         let mut gaps = Vec::new();
-        let mut nodes = Vec::new();
         for w in &self.solids {
             gaps.clear();
             w.density_gaps(&domain, self.lattice.field(Field::Rho), &mut gaps);
-            nodes.clear();
-            for &(g, d) in &gaps {
+            gaps.retain(|&(g, _)| {
                 let (i, j) = (
                     (g % shape.stride) as isize - HALO as isize,
                     (g / shape.stride) as isize - HALO as isize,
                 );
-                if (0..Q).all(|q| !covered(i + CX[q] as isize, j + CY[q] as isize)) {
-                    nodes.push((g, d));
-                }
-            }
-            if nodes.is_empty() {
+                (0..Q).all(|q| !covered(i + CX[q] as isize, j + CY[q] as isize))
+            });
+            if gaps.is_empty() {
                 continue;
             }
-            let mean = nodes.iter().map(|&(_, d)| d).sum::<f64>() / nodes.len() as f64;
+            let mean = gaps.iter().map(|&(_, d)| d).sum::<f64>() / gaps.len() as f64;
             let f = self.lattice.current_mut();
-            for &(g, d) in &nodes {
+            for &(g, d) in &gaps {
                 let d = d - mean;
                 for q in 0..Q {
                     let (array, at) = match collided {
