@@ -27,6 +27,7 @@ mod history;
 mod overlap;
 pub(crate) mod phases;
 mod relaxation;
+mod row_blocks;
 mod state;
 
 pub use bodies::BodyMotion;
@@ -622,6 +623,9 @@ impl Simulation {
         let window_force = |w: &mut WindowedBody, team: &Team| {
             w.window_force(&domain, (driving, Some(&*rho), time), team, None)?;
             w.add_wall_contact(&domain, &contact, surfaces);
+            if w.has_own_density() {
+                w.weigh_excess(&domain);
+            }
             Ok(())
         };
         if spread_over_bodies(&self.solids, team) {
@@ -642,6 +646,7 @@ impl Simulation {
                 &contact,
                 [&mut *fx, &mut *fy],
                 &mut forced,
+                team,
             );
         }
         if dense {
@@ -672,6 +677,7 @@ impl Simulation {
                 self.lattice.excess_and_force_mut(),
                 &self.coefficients,
                 (previous.as_ref(), &corrected),
+                team,
             );
         }
         self.forced = Some(forced);
@@ -687,7 +693,7 @@ impl Simulation {
         match kernel.fused_parts() {
             None => {
                 reference_step(&mut self.lattice, &self.coefficients);
-                self.relax_body_density(Collided::AtNode);
+                self.relax_body_density(team, Collided::AtNode);
                 let boundaries = self.next_boundaries();
                 fill_ghosts(&mut self.lattice, &boundaries);
                 self.fill_obstacle_links();
@@ -701,7 +707,7 @@ impl Simulation {
                     &self.coefficients,
                     self.boundaries.periodic_x(),
                 );
-                self.relax_body_density(Collided::AtNode);
+                self.relax_body_density(team, Collided::AtNode);
                 let boundaries = self.next_boundaries();
                 fill_ghosts_but_periodic_x(&mut self.lattice, &boundaries);
                 self.fill_obstacle_links();
@@ -726,10 +732,13 @@ impl Simulation {
             kind,
             self.boundaries.periodic_x(),
         );
-        self.relax_body_density(match kind {
-            InPlaceStep::Stream => Collided::Streamed,
-            InPlaceStep::Local => Collided::AtNode,
-        });
+        self.relax_body_density(
+            team,
+            match kind {
+                InPlaceStep::Stream => Collided::Streamed,
+                InPlaceStep::Local => Collided::AtNode,
+            },
+        );
         self.in_place_boundaries(kind);
         self.step_done();
     }

@@ -149,6 +149,36 @@ impl Team {
         }
     }
 
+    /// `work(i)` for every i in 0..n, the members taking the next i left, the results in
+    /// the order of i: for the part of a pass that reads shared data and writes only its
+    /// own result, which the caller then applies in order, so that the bits do not
+    /// depend on the threads. On one member, or for n ≤ 1, the caller does it all.
+    pub(crate) fn map<T: Send>(&self, n: usize, work: impl Fn(usize) -> T + Sync) -> Vec<T> {
+        if self.members == 1 || n <= 1 {
+            return (0..n).map(work).collect();
+        }
+        let cells: Vec<Mutex<Option<T>>> = (0..n).map(|_| Mutex::new(None)).collect();
+        let next = AtomicUsize::new(0);
+        self.run(&|_| {
+            loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(cell) = cells.get(i) else { break };
+                let result = work(i);
+                *cell.lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+            }
+        });
+        cells
+            .into_iter()
+            .map(|cell| {
+                // `run` returns once every member has left the loop, which each leaves
+                // only when no i is left: every cell has been filled.
+                cell.into_inner()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .expect("every result is in when the team's job ends")
+            })
+            .collect()
+    }
+
     /// The loop of helper `k` (1 ≤ k < members): run each new job until told to quit.
     pub(crate) fn serve(&self, k: usize) {
         let mut seen = 0;
@@ -512,6 +542,28 @@ mod tests {
         for c in &counts {
             assert_eq!(c.load(Ordering::Relaxed), 1000);
         }
+    }
+
+    #[test]
+    fn map_computes_each_item_once_and_returns_them_in_order() {
+        let pool = pool(3);
+        let team = Team::new(3);
+        let team = &team;
+        pool.scope(|s| {
+            for k in 1..3 {
+                s.spawn(move |_| team.serve(k));
+            }
+            for n in [0, 1, 2, 7, 300] {
+                let calls: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
+                let squares = team.map(n, |i| {
+                    calls[i].fetch_add(1, Ordering::Relaxed);
+                    i * i
+                });
+                assert_eq!(squares, (0..n).map(|i| i * i).collect::<Vec<_>>());
+                assert!(calls.iter().all(|c| c.load(Ordering::Relaxed) == 1));
+            }
+            team.dismiss();
+        });
     }
 
     #[test]

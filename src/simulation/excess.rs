@@ -3,8 +3,10 @@
 //! [`lbrmt_kernels::d2q9::equilibrium_correction`]).
 
 use super::Runs;
+use super::row_blocks::{for_row_blocks, rows_touched};
 use crate::lattice::{ExcessMut, HALO, Shape};
 use crate::step::Coefficients;
+use crate::team::Team;
 use lbrmt_kernels::d2q9::CS2;
 
 /// Zeroes `a` over `runs`, or everywhere when `None` (no runs recorded yet: the first
@@ -30,36 +32,95 @@ pub(super) fn clear_runs(a: &mut [f64], runs: Option<&Runs>) {
 /// neighbour across a periodic side is read where it wraps to. Outside the runs A is
 /// zero: they cover each free dense body's band, which reaches beyond its blur; a node
 /// where two bands meet is in both and set twice to the same value.
+///
+/// The team's members take blocks of whole grid rows ([`for_row_blocks`]), each
+/// clearing and then setting only its rows: a node's A reads nothing the pass writes,
+/// so the bits do not depend on the threads.
 pub(super) fn set_excess_correction(
     shape: Shape,
     periodic: [bool; 2],
     excess: ExcessMut<'_>,
     coefficients: &Coefficients,
     (previous, runs): (Option<&Runs>, &Runs),
+    team: &Team,
 ) {
     let ExcessMut {
         density,
         mut correction,
-        velocity: [ux, uy],
+        velocity,
         labels,
         ..
     } = excess;
-    for a in correction.iter_mut() {
-        clear_runs(a, previous);
-    }
-    let [xx, xy, yy] = correction;
-    let (nx, ny) = (shape.nx as isize, shape.ny as isize);
     let stride = shape.stride;
-    // The indices of (i ± 1, j), wrapped into the interior across a periodic side; a
-    // node beyond a side that is not periodic is a halo node, where Δρ is zero. Only a
-    // run's first and last node can lie on a side, so the others take n ± 1 without
-    // the wrap's divisions.
-    let wrapped = |i: isize, j: isize| {
-        let i = if periodic[0] { i.rem_euclid(nx) } else { i };
-        let j = if periodic[1] { j.rem_euclid(ny) } else { j };
-        shape.idx(i, j)
+    let previous = match previous {
+        Some(previous) => previous.as_slice(),
+        None => {
+            for a in correction.iter_mut() {
+                clear_runs(a, None);
+            }
+            &[]
+        }
     };
-    for &(g, len) in runs {
+    let ranges = previous.iter().chain(runs).map(|&(g, len)| g..g + len);
+    let rows = rows_touched(ranges, stride, 0, shape.len() / stride);
+    let fields = Fields {
+        shape,
+        periodic,
+        density,
+        velocity,
+        labels,
+        coefficients,
+    };
+    for_row_blocks(team, stride, rows, correction, |block, out| {
+        for &(g, len) in previous {
+            let (from, to) = (g.max(block.start), (g + len).min(block.end));
+            if from < to {
+                for a in out.iter_mut() {
+                    a[from - block.start..to - block.start].fill(0.0);
+                }
+            }
+        }
+        // A body's run lies in one grid row, so in one block.
+        for &run in runs.iter().filter(|&&(g, _)| block.contains(&g)) {
+            fields.correct_run(run, block.start, out);
+        }
+    });
+}
+
+/// What the correction reads.
+struct Fields<'a> {
+    shape: Shape,
+    periodic: [bool; 2],
+    density: &'a [f64],
+    velocity: [&'a [f64]; 2],
+    labels: &'a [u8],
+    coefficients: &'a Coefficients,
+}
+
+impl Fields<'_> {
+    /// A over the run of `len` nodes from grid node `g`, into `out`, which holds the
+    /// grid's A from node `start` on.
+    fn correct_run(&self, (g, len): (usize, usize), start: usize, out: &mut [&mut [f64]; 3]) {
+        let Fields {
+            shape,
+            periodic,
+            density,
+            velocity: [ux, uy],
+            labels,
+            coefficients,
+        } = self;
+        let [xx, xy, yy] = out;
+        let (nx, ny) = (shape.nx as isize, shape.ny as isize);
+        let stride = shape.stride;
+        // The indices of (i ± 1, j), wrapped into the interior across a periodic side; a
+        // node beyond a side that is not periodic is a halo node, where Δρ is zero. Only
+        // a run's first and last node can lie on a side, so the others take n ± 1 without
+        // the wrap's divisions.
+        let wrapped = |i: isize, j: isize| {
+            let i = if periodic[0] { i.rem_euclid(nx) } else { i };
+            let j = if periodic[1] { j.rem_euclid(ny) } else { j };
+            shape.idx(i, j)
+        };
         let j = (g / stride) as isize - HALO as isize;
         let i0 = (g % stride) as isize - HALO as isize;
         debug_assert!(
@@ -89,9 +150,10 @@ pub(super) fn set_excess_correction(
             let scale = CS2 * (1.0 / omega - 0.5);
             let (u, v) = (ux[n], uy[n]);
             let ug = u * gx + v * gy;
-            xx[n] = scale * (2.0 * u * gx + ug);
-            xy[n] = scale * (u * gy + v * gx);
-            yy[n] = scale * (2.0 * v * gy + ug);
+            let local = n - start;
+            xx[local] = scale * (2.0 * u * gx + ug);
+            xy[local] = scale * (u * gy + v * gx);
+            yy[local] = scale * (2.0 * v * gy + ug);
         }
     }
 }
@@ -101,8 +163,9 @@ mod tests {
     use super::*;
 
     /// Runs that start and end on the grid's sides, on a grid periodic in x, in y, in
-    /// both and in neither: the correction must be the one formed with every neighbour
-    /// wrapped (or read in the halo) as the plain formula says, bit for bit.
+    /// both and in neither, on one thread and shared among three: the correction must be
+    /// the one formed with every neighbour wrapped (or read in the halo) as the plain
+    /// formula says, bit for bit.
     #[test]
     fn the_correction_reads_each_neighbour_where_it_wraps_to() {
         let shape = Shape::new(13, 9);
@@ -132,7 +195,14 @@ mod tests {
         .iter()
         .map(|&(i, j, n)| (shape.idx(i, j), n))
         .collect();
-        for periodic in [[false, false], [true, false], [false, true], [true, true]] {
+        for (periodic, threads) in [
+            ([false, false], 1),
+            ([true, false], 1),
+            ([false, true], 1),
+            ([true, true], 1),
+            ([false, false], 3),
+            ([true, true], 3),
+        ] {
             let mut density = field(0.3);
             let mut correction = [vec![0.0; len], vec![0.0; len], vec![0.0; len]];
             let mut force = [vec![0.0; len], vec![0.0; len]];
@@ -145,7 +215,11 @@ mod tests {
                 velocity: [&ux, &uy],
                 labels: &labels,
             };
-            set_excess_correction(shape, periodic, excess, &coefficients, (None, &runs));
+            // On three members the runs' rows fall into six blocks of one or two rows.
+            let workers = crate::tiles::Workers::new(threads, false).unwrap();
+            workers.with_team(|team| {
+                set_excess_correction(shape, periodic, excess, &coefficients, (None, &runs), team)
+            });
             let at = |i: isize, j: isize| {
                 let (nx, ny) = (shape.nx as isize, shape.ny as isize);
                 let i = if periodic[0] { i.rem_euclid(nx) } else { i };

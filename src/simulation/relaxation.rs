@@ -6,7 +6,9 @@
 //! kernels keep their identical bits.
 
 use super::Simulation;
+use super::row_blocks::{for_row_blocks, rows_touched};
 use crate::lattice::{Field, HALO};
+use crate::team::Team;
 use lbrmt_kernels::d2q9::{CX, CY, OPP, Q, W};
 
 /// Where the kernel just run left the post-collision population q of node x.
@@ -27,17 +29,20 @@ impl Simulation {
     /// steady density gradient along the links that the links' interpolated
     /// bounce-back turns into a steady gain or loss of mass (`docs/method.md`, "Tying
     /// the body's mass to its map"), where left free they settle.
-    pub(super) fn relax_body_density(&mut self, collided: Collided) {
+    pub(super) fn relax_body_density(&mut self, team: &Team, collided: Collided) {
         if self.solids.iter().all(|w| w.density_relaxation() == 0.0) {
             return;
         }
         let domain = self.domain();
         let shape = domain.shape;
-        let mut gaps = Vec::new();
-        for w in &self.solids {
-            gaps.clear();
-            w.density_gaps(&domain, self.lattice.field(Field::Rho), &mut gaps);
-            if let Some(links) = &self.obstacles {
+        let (rho, links) = (self.lattice.field(Field::Rho), self.obstacles.as_ref());
+        // Each body's gaps on its own thread (they read the grid's ρ only), with their
+        // mean, summed in the order found; then sorted by node, for the blocks below.
+        let per_body = team.map(self.solids.len(), |k| {
+            let w = &self.solids[k];
+            let mut gaps = Vec::new();
+            w.density_gaps(&domain, rho, &mut gaps);
+            if let Some(links) = links {
                 let covered = |i: isize, j: isize| {
                     (0..shape.nx as isize).contains(&i)
                         && (0..shape.ny as isize).contains(&j)
@@ -51,32 +56,61 @@ impl Simulation {
                     (0..Q).all(|q| !covered(i + CX[q] as isize, j + CY[q] as isize))
                 });
             }
-            if gaps.is_empty() {
-                continue;
-            }
-            let mean = gaps.iter().map(|&(_, d)| d).sum::<f64>() / gaps.len() as f64;
-            let f = self.lattice.current_mut();
-            match collided {
-                Collided::AtNode => {
-                    for &(g, d) in &gaps {
+            let mean = if gaps.is_empty() {
+                0.0
+            } else {
+                gaps.iter().map(|&(_, d)| d).sum::<f64>() / gaps.len() as f64
+            };
+            gaps.sort_unstable_by_key(|&(g, _)| g);
+            (gaps, mean)
+        });
+        // The populations take them by blocks of grid rows on the team, each block the
+        // bodies in order: a node's additions come in body order on any number of
+        // threads. A body adds once to each location (its nodes differ, and so do
+        // their images under one shift).
+        let stride = shape.stride;
+        let offsets: [isize; Q] =
+            std::array::from_fn(|q| CX[q] as isize + CY[q] as isize * stride as isize);
+        // How far, in nodes and in rows, a node's write lands from it.
+        let (reach, reach_rows) = match collided {
+            Collided::AtNode => (0, 0),
+            Collided::Streamed => (stride + 1, 1),
+        };
+        let extents = per_body
+            .iter()
+            .filter_map(|(gaps, _)| Some(gaps.first()?.0..gaps.last()?.0 + 1));
+        let rows = rows_touched(extents, stride, reach_rows, shape.len() / stride);
+        for_row_blocks(
+            team,
+            stride,
+            rows,
+            self.lattice.current_mut(),
+            |block, f| {
+                let (lo, hi) = (block.start.saturating_sub(reach), block.end + reach);
+                for (gaps, mean) in &per_body {
+                    let first = gaps.partition_point(|&(g, _)| g < lo);
+                    for &(g, d) in gaps[first..].iter().take_while(|&&(g, _)| g < hi) {
                         let d = d - mean;
-                        for q in 0..Q {
-                            f[q][g] += W[q] * d;
+                        match collided {
+                            Collided::AtNode => {
+                                if block.contains(&g) {
+                                    for q in 0..Q {
+                                        f[q][g - block.start] += W[q] * d;
+                                    }
+                                }
+                            }
+                            Collided::Streamed => {
+                                for q in 0..Q {
+                                    let to = g.wrapping_add_signed(offsets[q]);
+                                    if block.contains(&to) {
+                                        f[OPP[q]][to - block.start] += W[q] * d;
+                                    }
+                                }
+                            }
                         }
                     }
                 }
-                Collided::Streamed => {
-                    let offsets: [isize; Q] = std::array::from_fn(|q| {
-                        CX[q] as isize + CY[q] as isize * shape.stride as isize
-                    });
-                    for &(g, d) in &gaps {
-                        let d = d - mean;
-                        for q in 0..Q {
-                            f[OPP[q]][g.wrapping_add_signed(offsets[q])] += W[q] * d;
-                        }
-                    }
-                }
-            }
-        }
+            },
+        );
     }
 }

@@ -4,6 +4,7 @@
 use super::*;
 use crate::obstacle::links::Surface;
 use crate::solid::Contact;
+use crate::team::Team;
 
 /// Windows' φ as seen from one body's unwrapped coordinates.
 struct Seen<'a> {
@@ -126,21 +127,25 @@ fn overlaps(
 }
 
 /// Adds the body–body contact force of every pair of `bodies` whose blur zones meet to
-/// the grid's `f`, appending the runs written to `forced`. Pairs go in index order and
-/// faces in row order, so the sum does not depend on threads. Each face adds its stress
-/// to one node and takes it from the other: the forces sum to zero over the grid.
+/// the grid's `f`, appending the runs written to `forced`. Each face adds its stress to
+/// one node and takes it from the other: the forces sum to zero over the grid. The
+/// pairs' forces are found on the team's members, a pair at a time, and added to the
+/// grid in index order (faces in row order within a pair), so the sum does not depend
+/// on the threads.
 pub(crate) fn add_body_contact(
     bodies: &[WindowedBody],
     domain: &Domain,
     contact: &Contact,
     [fx, fy]: [&mut [f64]; 2],
     forced: &mut crate::simulation::Runs,
+    team: &Team,
 ) {
     if contact.strength == 0.0 {
         return;
     }
-    let mut force: [Vec<f64>; 2] = Default::default();
-    let reaches: Vec<Reach> = bodies.iter().map(reach).collect();
+    let reaches: Vec<Reach> = team.map(bodies.len(), |k| reach(&bodies[k]));
+    // Every pair whose reach boxes overlap, under each shift they do, in index order.
+    let mut meetings = Vec::new();
     for (ip, p) in bodies.iter().enumerate() {
         for (iq, q) in bodies.iter().enumerate().skip(ip + 1) {
             if p.span.iter().chain(&q.span).any(|&s| s) {
@@ -150,99 +155,124 @@ pub(crate) fn add_body_contact(
             let (Some(reach_p), Some(reach_q)) = (reaches[ip], reaches[iq]) else {
                 continue;
             };
-            let g = (p.material.shear_modulus + q.material.shear_modulus).max(contact.stiffness);
-            let coefficient = contact.strength * g;
-            let blur = p.blur.min(q.blur);
             for shift in overlaps((p, reach_p), (q, reach_q), domain) {
-                let seen = [
-                    Seen {
-                        body: p,
-                        shift: [0, 0],
-                    },
-                    Seen { body: q, shift },
-                ];
-                let lo = [0, 1].map(|a| reach_p.0[a].max(reach_q.0[a] - shift[a]));
-                let hi = [0, 1].map(|a| reach_p.1[a].min(reach_q.1[a] - shift[a]));
-                let [w, h] = [0, 1].map(|a| (hi[a] - lo[a]).max(0) as usize);
-                if w < 3 || h < 3 {
+                meetings.push((ip, iq, shift));
+            }
+        }
+    }
+    let patches = team.map(meetings.len(), |m| {
+        let (ip, iq, shift) = meetings[m];
+        pair_contact(
+            (&bodies[ip], reaches[ip]?),
+            (&bodies[iq], reaches[iq]?),
+            shift,
+            contact,
+        )
+    });
+    for patch in patches.into_iter().flatten() {
+        let ContactPatch { lo, w, h, force } = patch;
+        for b in 0..h {
+            for a in 0..w {
+                let k = b * w + a;
+                if force[0][k] == 0.0 && force[1][k] == 0.0 {
                     continue;
                 }
-                for c in &mut force {
-                    c.clear();
-                    c.resize(w * h, 0.0);
-                }
-                let mut touched = false;
-                let stencil =
-                    |i: isize, j: isize, along_x: bool, body: &Seen| -> Option<[f64; 6]> {
-                        let (di, dj) = if along_x { (1, 0) } else { (0, 1) };
-                        let (ti, tj) = (dj, di);
-                        // The face's own nodes first: most faces lie beyond the blur.
-                        if 0.5 * (body.phi(i, j)? + body.phi(i + di, j + dj)?) >= blur {
-                            return None;
-                        }
-                        Some([
-                            body.phi(i, j)?,
-                            body.phi(i + di, j + dj)?,
-                            body.phi(i - ti, j - tj)?,
-                            body.phi(i + ti, j + tj)?,
-                            body.phi(i + di - ti, j + dj - tj)?,
-                            body.phi(i + di + ti, j + dj + tj)?,
-                        ])
-                    };
-                for b in 1..h - 1 {
-                    for a in 1..w - 1 {
-                        let (i, j) = (lo[0] + a as isize, lo[1] + b as isize);
-                        for along_x in [true, false] {
-                            let next = if along_x { (a + 1, b) } else { (a, b + 1) };
-                            if next.0 >= w - 1 || next.1 >= h - 1 {
-                                continue;
-                            }
-                            let (Some(pp), Some(pq)) = (
-                                stencil(i, j, along_x, &seen[0]),
-                                stencil(i, j, along_x, &seen[1]),
-                            ) else {
-                                continue;
-                            };
-                            let Some([sxx, sxy, syy]) =
-                                face_contact_stress([pp, pq], along_x, coefficient, blur)
-                            else {
-                                continue;
-                            };
-                            let traction = if along_x { [sxx, sxy] } else { [sxy, syy] };
-                            let (here, there) = (b * w + a, next.1 * w + next.0);
-                            for (c, t) in force.iter_mut().zip(traction) {
-                                c[here] += t;
-                                c[there] -= t;
-                            }
-                            touched = true;
-                        }
-                    }
-                }
-                if !touched {
+                let Some((gi, gj)) = domain.node(lo[0] + a as isize, lo[1] + b as isize) else {
                     continue;
-                }
-                for b in 0..h {
-                    for a in 0..w {
-                        let k = b * w + a;
-                        if force[0][k] == 0.0 && force[1][k] == 0.0 {
-                            continue;
-                        }
-                        let Some((gi, gj)) = domain.node(lo[0] + a as isize, lo[1] + b as isize)
-                        else {
-                            continue;
-                        };
-                        let g = domain.shape.idx(gi, gj);
-                        fx[g] += force[0][k];
-                        fy[g] += force[1][k];
-                        match forced.last_mut() {
-                            Some((start, len)) if *start + *len == g => *len += 1,
-                            _ => forced.push((g, 1)),
-                        }
-                    }
+                };
+                let g = domain.shape.idx(gi, gj);
+                fx[g] += force[0][k];
+                fy[g] += force[1][k];
+                match forced.last_mut() {
+                    Some((start, len)) if *start + *len == g => *len += 1,
+                    _ => forced.push((g, 1)),
                 }
             }
         }
     }
+}
+
+/// The contact force of one pair where their reach boxes overlap (`q` seen through
+/// `shift`): on a box of `w × h` nodes from `lo`, in `p`'s unwrapped coordinates.
+struct ContactPatch {
+    lo: [isize; 2],
+    w: usize,
+    h: usize,
+    force: [Vec<f64>; 2],
+}
+
+/// [`add_body_contact`]'s force of the pair `p`, `q` under `shift`; `None` where no face
+/// of theirs touches.
+fn pair_contact(
+    (p, reach_p): (&WindowedBody, ([isize; 2], [isize; 2])),
+    (q, reach_q): (&WindowedBody, ([isize; 2], [isize; 2])),
+    shift: [isize; 2],
+    contact: &Contact,
+) -> Option<ContactPatch> {
+    let g = (p.material.shear_modulus + q.material.shear_modulus).max(contact.stiffness);
+    let coefficient = contact.strength * g;
+    let blur = p.blur.min(q.blur);
+    let seen = [
+        Seen {
+            body: p,
+            shift: [0, 0],
+        },
+        Seen { body: q, shift },
+    ];
+    let lo = [0, 1].map(|a| reach_p.0[a].max(reach_q.0[a] - shift[a]));
+    let hi = [0, 1].map(|a| reach_p.1[a].min(reach_q.1[a] - shift[a]));
+    let [w, h] = [0, 1].map(|a| (hi[a] - lo[a]).max(0) as usize);
+    if w < 3 || h < 3 {
+        return None;
+    }
+    let mut force = [vec![0.0; w * h], vec![0.0; w * h]];
+    let mut touched = false;
+    let stencil = |i: isize, j: isize, along_x: bool, body: &Seen| -> Option<[f64; 6]> {
+        let (di, dj) = if along_x { (1, 0) } else { (0, 1) };
+        let (ti, tj) = (dj, di);
+        // The face's own nodes first: most faces lie beyond the blur.
+        if 0.5 * (body.phi(i, j)? + body.phi(i + di, j + dj)?) >= blur {
+            return None;
+        }
+        Some([
+            body.phi(i, j)?,
+            body.phi(i + di, j + dj)?,
+            body.phi(i - ti, j - tj)?,
+            body.phi(i + ti, j + tj)?,
+            body.phi(i + di - ti, j + dj - tj)?,
+            body.phi(i + di + ti, j + dj + tj)?,
+        ])
+    };
+    for b in 1..h - 1 {
+        for a in 1..w - 1 {
+            let (i, j) = (lo[0] + a as isize, lo[1] + b as isize);
+            for along_x in [true, false] {
+                let next = if along_x { (a + 1, b) } else { (a, b + 1) };
+                if next.0 >= w - 1 || next.1 >= h - 1 {
+                    continue;
+                }
+                let (Some(pp), Some(pq)) = (
+                    stencil(i, j, along_x, &seen[0]),
+                    stencil(i, j, along_x, &seen[1]),
+                ) else {
+                    continue;
+                };
+                let Some([sxx, sxy, syy]) =
+                    face_contact_stress([pp, pq], along_x, coefficient, blur)
+                else {
+                    continue;
+                };
+                let traction = if along_x { [sxx, sxy] } else { [sxy, syy] };
+                let (here, there) = (b * w + a, next.1 * w + next.0);
+                for (c, t) in force.iter_mut().zip(traction) {
+                    c[here] += t;
+                    c[there] -= t;
+                }
+                touched = true;
+            }
+        }
+    }
+    touched.then_some(ContactPatch { lo, w, h, force })
 }
 
 impl WindowedBody {

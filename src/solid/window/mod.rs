@@ -203,6 +203,9 @@ struct Work {
     band: band::Scratch,
     /// Where each window row's force goes on the grid ([`WindowedBody::plan_scatter`]).
     scatter: ScatterPlan,
+    /// The excess density λ (ρ_s/ρ_f − 1) at each node of the scatter plan's runs, in
+    /// their order ([`WindowedBody::weigh_excess`]).
+    excess: Vec<f64>,
 }
 
 /// Per window row, its grid row and the runs of its span's nodes that lie on the grid:

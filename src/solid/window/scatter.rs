@@ -125,13 +125,31 @@ impl WindowedBody {
         self.density != 1.0
     }
 
-    /// Adds the body's excess density λ (ρ_s/ρ_f − 1) to the grid's `excess`, and its
-    /// weight in the fluid, the buoyancy-corrected λ (ρ_s/ρ_f − 1) g, to the force `f`
-    /// (SPEC §9), at the nodes of this step's scatter plan (every node with H > 0 is in
-    /// it), so that after [`WindowedBody::scatter`] both cover the runs the force does.
+    /// Finds the body's excess density λ (ρ_s/ρ_f − 1) (SPEC §9) at the nodes of this
+    /// step's scatter plan (every node with H > 0 is in it), for
+    /// [`WindowedBody::add_excess_and_weight`]: the part of it that reads the body only,
+    /// so that the bodies can take it on their own threads.
     ///
     /// λ = H (φ): SPEC's λ_q = H_q / max(1, Σ H) is H_q wherever the bodies' surfaces
     /// are a node or more apart, which contact keeps them (ΣH stays below 0.7 there).
+    pub fn weigh_excess(&mut self, domain: &Domain) {
+        let rise = self.density - 1.0;
+        let mut excess = std::mem::take(&mut self.work.excess);
+        excess.clear();
+        self.for_each_run(domain, |k, _, len| {
+            excess.extend(
+                self.phi[k..k + len]
+                    .iter()
+                    .map(|&phi| smoothed_heaviside(phi, self.blur) * rise),
+            );
+        });
+        self.work.excess = excess;
+    }
+
+    /// Adds the excess density of [`WindowedBody::weigh_excess`] to the grid's `excess`,
+    /// and its weight in the fluid, the buoyancy-corrected λ (ρ_s/ρ_f − 1) g, to the
+    /// force `f` (SPEC §9), so that after [`WindowedBody::scatter`] both cover the runs
+    /// the force does.
     pub fn add_excess_and_weight(
         &self,
         domain: &Domain,
@@ -139,11 +157,10 @@ impl WindowedBody {
         [fx, fy]: [&mut [f64]; 2],
         gravity: [f64; 2],
     ) {
-        let rise = self.density - 1.0;
         let weighed = gravity != [0.0; 2];
-        self.for_each_run(domain, |k, g, len| {
-            for (n, &phi) in (g..g + len).zip(&self.phi[k..k + len]) {
-                let e = smoothed_heaviside(phi, self.blur) * rise;
+        let mut values = self.work.excess.iter();
+        self.for_each_run(domain, |_, g, len| {
+            for (n, &e) in (g..g + len).zip(values.by_ref().take(len)) {
                 excess[n] += e;
                 if weighed {
                     fx[n] += e * gravity[0];
