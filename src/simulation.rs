@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::lattice::{Field, Lattice, Shape};
 use crate::obstacle::cover;
 use crate::obstacle::links::ObstacleLinks;
-use crate::solid::{Contact, Domain, WindowedBody, add_body_contact};
+use crate::solid::{Contact, Domain, WindowedBody, body_contact_forces};
 use crate::step::{
     Coefficients, InPlaceStep, fused_step, in_place_step, initialise, reference_step,
 };
@@ -17,7 +17,9 @@ use history::HistoryLog;
 use lbrmt_kernels::Level;
 use lbrmt_kernels::fused::{Stores, Width};
 use lbrmt_kernels::{Specialisation, Variant};
+use phases::{Phase, timed};
 use relaxation::Collided;
+use row_blocks::{for_row_blocks, rows_touched, within};
 
 mod bodies;
 mod excess;
@@ -27,7 +29,7 @@ mod history;
 mod overlap;
 pub(crate) mod phases;
 mod relaxation;
-mod row_blocks;
+pub(crate) mod row_blocks;
 mod state;
 
 pub use bodies::BodyMotion;
@@ -615,56 +617,114 @@ impl Simulation {
         // The force is for the coming step, n = steps + 1 (SPEC §4: θ at t = n).
         let time = (self.steps + 1) as f64;
         let dense = self.solids.iter().any(|w| w.has_own_density());
-        let previous = if dense { self.forced.clone() } else { None };
         let contact = self.contact;
         let surfaces = self.obstacles.as_ref().map_or(&[][..], |o| o.surfaces());
-        let (rho, [fx, fy]) = self.lattice.density_and_force_mut();
-        let mut forced = reset_force(self.forced.take(), [&mut *fx, &mut *fy], &domain, driving);
-        let window_force = |w: &mut WindowedBody, team: &Team| {
-            w.window_force(&domain, (driving, Some(&*rho), time), team, None)?;
-            w.add_wall_contact(&domain, &contact, surfaces);
-            if w.has_own_density() {
-                w.weigh_excess(&domain);
-            }
-            Ok(())
-        };
-        if spread_over_bodies(&self.solids, team) {
-            for_each_body(&mut self.solids, team, window_force)?;
-        } else {
-            for w in &mut self.solids {
-                window_force(w, team)?;
+        {
+            let (rho, _) = self.lattice.density_and_force_mut();
+            let window_force = |w: &mut WindowedBody, team: &Team| {
+                w.window_force(&domain, (driving, Some(rho), time), team, None)?;
+                w.add_wall_contact(&domain, &contact, surfaces);
+                if w.has_own_density() {
+                    w.weigh_excess(&domain);
+                }
+                Ok(())
+            };
+            if spread_over_bodies(&self.solids, team) {
+                for_each_body(&mut self.solids, team, window_force)?;
+            } else {
+                for w in &mut self.solids {
+                    window_force(w, team)?;
+                }
             }
         }
-        // In body order, whoever computed them: the sums do not depend on the threads.
-        for w in &mut self.solids {
-            w.scatter(&domain, [&mut *fx, &mut *fy], &mut forced);
+        let contacts = body_contact_forces(&self.solids, &domain, &contact, team);
+        // The runs of last step's force, and this step's: the bodies' in order, then the
+        // contacts' nodes, consecutive ones merged.
+        let previous = self.forced.take();
+        let mut forced = Vec::new();
+        for w in &self.solids {
+            w.grid_runs(&domain, &mut forced);
         }
-        if self.solids.len() > 1 {
-            add_body_contact(
-                &self.solids,
+        for &(g, _) in contacts.iter().flatten() {
+            match forced.last_mut() {
+                Some((start, len)) if *start + *len == g => *len += 1,
+                _ => forced.push((g, 1)),
+            }
+        }
+        let shape = self.lattice.shape();
+        if previous.is_none() {
+            // No runs recorded yet (the first step, or the first after a checkpoint is
+            // loaded): the whole interior to the driving force, Δρ to 0.
+            reset_force(
+                None,
+                self.lattice.density_and_force_mut().1,
                 &domain,
-                &contact,
-                [&mut *fx, &mut *fy],
-                &mut forced,
-                team,
+                driving,
             );
-        }
-        if dense {
-            // The excess density of SPEC §9 where the bodies are now: set back to 0
-            // where they were (the runs their force covered), then each body's H (ρ_s −
-            // ρ_f) over this step's runs; then the equilibrium's correction that goes
-            // with it (docs/method.md §4, "A dense body carried by its flow").
-            let shape = self.lattice.shape();
-            let periodic = [self.boundaries.periodic_x(), self.boundaries.periodic_y()];
-            let excess = self.lattice.excess_and_force_mut();
-            let (density, [fx, fy]) = (&mut *excess.density, excess.force);
-            clear_runs(density, previous.as_ref());
-            for w in self.solids.iter().filter(|w| w.has_own_density()) {
-                w.add_excess_and_weight(&domain, density, [&mut *fx, &mut *fy], self.gravity);
+            if dense {
+                clear_runs(self.lattice.excess_and_force_mut().density, None);
             }
-            // Free bodies only: on FSI2's clamped beam in its flow the correction made
-            // the run stop at 1.2 s where without it it reaches 6.7 s (docs/method.md
-            // §4, "A dense body carried by its flow").
+        }
+        // Then by blocks of grid rows on the team, each node in the order one thread
+        // takes (the bits do not depend on the threads): back to the driving force where
+        // last step's force was, the bodies' force in body order, the contacts', and
+        // with bodies of their own density SPEC §9's excess density where they are now
+        // (set back to 0 where they were) and their weight in the fluid.
+        let last: &[(usize, usize)] = previous.as_deref().unwrap_or(&[]);
+        let ranges = last.iter().chain(&forced).map(|&(g, len)| g..g + len);
+        let rows = rows_touched(ranges, shape.stride, 0, shape.len() / shape.stride);
+        let (solids, gravity) = (&self.solids, self.gravity);
+        let add = |block: std::ops::Range<usize>,
+                   [fx, fy]: [&mut [f64]; 2],
+                   excess: Option<&mut [f64]>| {
+            for &(g, len) in last {
+                if let Some((from, to)) = within(&block, g, len) {
+                    fx[from - block.start..to - block.start].fill(driving[0]);
+                    fy[from - block.start..to - block.start].fill(driving[1]);
+                }
+            }
+            for w in solids {
+                w.add_force_within(&domain, &block, [&mut *fx, &mut *fy]);
+            }
+            for &(g, f) in contacts.iter().flatten() {
+                if block.contains(&g) {
+                    fx[g - block.start] += f[0];
+                    fy[g - block.start] += f[1];
+                }
+            }
+            if let Some(excess) = excess {
+                for &(g, len) in last {
+                    if let Some((from, to)) = within(&block, g, len) {
+                        excess[from - block.start..to - block.start].fill(0.0);
+                    }
+                }
+                for w in solids.iter().filter(|w| w.has_own_density()) {
+                    w.add_excess_and_weight_within(&domain, &block, excess, [fx, fy], gravity);
+                }
+            }
+        };
+        let stride = shape.stride;
+        timed(Phase::Scatter, || {
+            if dense {
+                let excess = self.lattice.excess_and_force_mut();
+                let [fx, fy] = excess.force;
+                let arrays = [fx, fy, excess.density];
+                for_row_blocks(team, stride, rows, arrays, |block, [fx, fy, density]| {
+                    add(block, [fx, fy], Some(density))
+                });
+            } else {
+                let (_, [fx, fy]) = self.lattice.density_and_force_mut();
+                for_row_blocks(team, stride, rows, [fx, fy], |block, [fx, fy]| {
+                    add(block, [fx, fy], None)
+                });
+            }
+        });
+        if dense {
+            // The equilibrium's correction that goes with the excess density
+            // (docs/method.md §4, "A dense body carried by its flow"), for free bodies
+            // only: on FSI2's clamped beam in its flow the correction made the run stop
+            // at 1.2 s where without it it reaches 6.7 s (docs/method.md §4).
+            let periodic = [self.boundaries.periodic_x(), self.boundaries.periodic_y()];
             let mut corrected = Vec::new();
             for w in self.solids.iter().filter(|w| w.has_own_density()) {
                 if w.clamped_to().is_none() {

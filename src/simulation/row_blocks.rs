@@ -58,6 +58,13 @@ pub(super) fn for_row_blocks<const N: usize>(
     });
 }
 
+/// The part `(from, to)` of the run of `len` grid nodes from `g` that lies in `block`,
+/// if any.
+pub(crate) fn within(block: &Range<usize>, g: usize, len: usize) -> Option<(usize, usize)> {
+    let (from, to) = (g.max(block.start), (g + len).min(block.end));
+    (from < to).then_some((from, to))
+}
+
 /// The grid rows (of `stride` nodes) that the grid index ranges `ranges` touch, widened
 /// by `reach` rows either way and kept within `0..total` rows.
 pub(super) fn rows_touched(

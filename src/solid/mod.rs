@@ -18,7 +18,7 @@ mod window;
 
 pub use contact::Contact;
 pub use shape::{BodyShape, STAR_POINTS};
-pub(crate) use window::{Domain, WindowedBody, add_body_contact, surface_gap};
+pub(crate) use window::{Domain, WindowedBody, body_contact_forces, surface_gap};
 
 use crate::boundary::Boundaries;
 use crate::config::check_tau;

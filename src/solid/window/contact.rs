@@ -126,22 +126,20 @@ fn overlaps(
         .collect()
 }
 
-/// Adds the body–body contact force of every pair of `bodies` whose blur zones meet to
-/// the grid's `f`, appending the runs written to `forced`. Each face adds its stress to
-/// one node and takes it from the other: the forces sum to zero over the grid. The
-/// pairs' forces are found on the team's members, a pair at a time, and added to the
-/// grid in index order (faces in row order within a pair), so the sum does not depend
-/// on the threads.
-pub(crate) fn add_body_contact(
+/// The body–body contact force of every pair of `bodies` whose blur zones meet: per
+/// meeting of a pair (in index order, and under each periodic shift they meet by), the
+/// grid nodes it pushes, in row order, with the force on each. Each face adds its
+/// stress to one node and takes it from the other: the forces sum to zero over the
+/// grid. The pairs are found on the team's members, a pair at a time; adding the lists
+/// to the grid in their order makes the sum independent of the threads.
+pub(crate) fn body_contact_forces(
     bodies: &[WindowedBody],
     domain: &Domain,
     contact: &Contact,
-    [fx, fy]: [&mut [f64]; 2],
-    forced: &mut crate::simulation::Runs,
     team: &Team,
-) {
-    if contact.strength == 0.0 {
-        return;
+) -> Vec<Vec<(usize, [f64; 2])>> {
+    if contact.strength == 0.0 || bodies.len() < 2 {
+        return Vec::new();
     }
     let reaches: Vec<Reach> = team.map(bodies.len(), |k| reach(&bodies[k]));
     // Every pair whose reach boxes overlap, under each shift they do, in index order.
@@ -160,36 +158,33 @@ pub(crate) fn add_body_contact(
             }
         }
     }
-    let patches = team.map(meetings.len(), |m| {
+    team.map(meetings.len(), |m| {
         let (ip, iq, shift) = meetings[m];
-        pair_contact(
-            (&bodies[ip], reaches[ip]?),
-            (&bodies[iq], reaches[iq]?),
+        let (Some(reach_p), Some(reach_q)) = (reaches[ip], reaches[iq]) else {
+            return Vec::new();
+        };
+        let Some(ContactPatch { lo, w, h, force }) = pair_contact(
+            (&bodies[ip], reach_p),
+            (&bodies[iq], reach_q),
             shift,
             contact,
-        )
-    });
-    for patch in patches.into_iter().flatten() {
-        let ContactPatch { lo, w, h, force } = patch;
+        ) else {
+            return Vec::new();
+        };
+        let mut pushed = Vec::new();
         for b in 0..h {
             for a in 0..w {
                 let k = b * w + a;
                 if force[0][k] == 0.0 && force[1][k] == 0.0 {
                     continue;
                 }
-                let Some((gi, gj)) = domain.node(lo[0] + a as isize, lo[1] + b as isize) else {
-                    continue;
-                };
-                let g = domain.shape.idx(gi, gj);
-                fx[g] += force[0][k];
-                fy[g] += force[1][k];
-                match forced.last_mut() {
-                    Some((start, len)) if *start + *len == g => *len += 1,
-                    _ => forced.push((g, 1)),
+                if let Some((gi, gj)) = domain.node(lo[0] + a as isize, lo[1] + b as isize) {
+                    pushed.push((domain.shape.idx(gi, gj), [force[0][k], force[1][k]]));
                 }
             }
         }
-    }
+        pushed
+    })
 }
 
 /// The contact force of one pair where their reach boxes overlap (`q` seen through

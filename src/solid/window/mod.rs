@@ -36,7 +36,7 @@ use crate::team::Team;
 use lbrmt_kernels::Level;
 use lbrmt_kernels::stress::{BLUR_HALF_WIDTH, Material, smoothed_heaviside};
 
-pub(crate) use contact::{add_body_contact, surface_gap};
+pub(crate) use contact::{body_contact_forces, surface_gap};
 
 /// Nodes between the band and the window's edge after the window moves.
 const MARGIN: isize = 4;

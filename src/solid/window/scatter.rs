@@ -2,6 +2,7 @@
 //! rows an overlapped step must leave until the force is final.
 
 use super::*;
+use crate::simulation::row_blocks::within;
 
 impl WindowedBody {
     /// The window's own rows (without a spanned axis's images) and their runs of span
@@ -148,47 +149,63 @@ impl WindowedBody {
 
     /// Adds the excess density of [`WindowedBody::weigh_excess`] to the grid's `excess`,
     /// and its weight in the fluid, the buoyancy-corrected λ (ρ_s/ρ_f − 1) g, to the
-    /// force `f` (SPEC §9), so that after [`WindowedBody::scatter`] both cover the runs
-    /// the force does.
-    pub fn add_excess_and_weight(
+    /// force `f` (SPEC §9), at the nodes of `block` (a range of grid indices; each part
+    /// starts at its first node), so that after [`WindowedBody::add_force_within`] both
+    /// cover the runs the force does.
+    pub fn add_excess_and_weight_within(
         &self,
         domain: &Domain,
+        block: &std::ops::Range<usize>,
         excess: &mut [f64],
         [fx, fy]: [&mut [f64]; 2],
         gravity: [f64; 2],
     ) {
         let weighed = gravity != [0.0; 2];
-        let mut values = self.work.excess.iter();
+        let mut offset = 0;
         self.for_each_run(domain, |_, g, len| {
-            for (n, &e) in (g..g + len).zip(values.by_ref().take(len)) {
-                excess[n] += e;
-                if weighed {
-                    fx[n] += e * gravity[0];
-                    fy[n] += e * gravity[1];
+            let values = &self.work.excess[offset..offset + len];
+            offset += len;
+            let Some((from, to)) = within(block, g, len) else {
+                return;
+            };
+            let values = &values[from - g..to - g];
+            let part = from - block.start..to - block.start;
+            for (x, &e) in excess[part.clone()].iter_mut().zip(values) {
+                *x += e;
+            }
+            if weighed {
+                for (f, &e) in fx[part.clone()].iter_mut().zip(values) {
+                    *f += e * gravity[0];
+                }
+                for (f, &e) in fy[part].iter_mut().zip(values) {
+                    *f += e * gravity[1];
                 }
             }
         });
     }
 
     /// Adds the force of [`WindowedBody::window_force`] to the grid's `f` at the nodes
-    /// of the window's row spans, appending their runs to `forced`.
-    pub fn scatter(
-        &mut self,
+    /// of `block` (a range of grid indices; each part starts at its first node) that the
+    /// window's row spans cover: [`WindowedBody::grid_runs`] lists them.
+    pub fn add_force_within(
+        &self,
         domain: &Domain,
+        block: &std::ops::Range<usize>,
         f: [&mut [f64]; 2],
-        forced: &mut crate::simulation::Runs,
     ) {
+        let force = &self.work.force;
         let [fx, fy] = f;
-        timed(Phase::Scatter, || {
-            let force = &self.work.force;
-            self.for_each_run(domain, |k, g, len| {
-                for (f, add) in [&mut *fx, &mut *fy].into_iter().zip(force) {
-                    for (f, &v) in f[g..g + len].iter_mut().zip(&add[k..k + len]) {
-                        *f += v;
-                    }
+        self.for_each_run(domain, |k, g, len| {
+            let Some((from, to)) = within(block, g, len) else {
+                return;
+            };
+            let window = k + from - g..k + to - g;
+            let part = from - block.start..to - block.start;
+            for (f, add) in [&mut *fx, &mut *fy].into_iter().zip(force) {
+                for (f, &v) in f[part.clone()].iter_mut().zip(&add[window.clone()]) {
+                    *f += v;
                 }
-                forced.push((g, len));
-            });
+            }
         });
     }
 
