@@ -3,7 +3,7 @@
 //! [`lbrmt_kernels::d2q9::equilibrium_correction`]).
 
 use super::Runs;
-use super::row_blocks::{for_row_blocks, rows_touched};
+use super::row_blocks::{for_row_blocks, rows_touched, within};
 use crate::lattice::{ExcessMut, HALO, Shape};
 use crate::step::Coefficients;
 use crate::team::Team;
@@ -73,8 +73,7 @@ pub(super) fn set_excess_correction(
     };
     for_row_blocks(team, stride, rows, correction, |block, out| {
         for &(g, len) in previous {
-            let (from, to) = (g.max(block.start), (g + len).min(block.end));
-            if from < to {
+            if let Some((from, to)) = within(&block, g, len) {
                 for a in out.iter_mut() {
                     a[from - block.start..to - block.start].fill(0.0);
                 }
