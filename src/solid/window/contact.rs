@@ -100,12 +100,14 @@ fn reach(b: &WindowedBody) -> Reach {
 
 /// The shifts of `q`'s unwrapped coordinates against `p`'s under which their reach
 /// boxes overlap, per axis: 0, or ± the period along a periodic axis neither spans.
+/// Most pairs of a suspension are far apart: those allocate nothing.
 fn overlaps(
     (p, reach_p): (&WindowedBody, ([isize; 2], [isize; 2])),
     (q, reach_q): (&WindowedBody, ([isize; 2], [isize; 2])),
     domain: &Domain,
 ) -> Vec<[isize; 2]> {
-    let shifts = |axis: usize| -> Vec<isize> {
+    // Up to three shifts an axis, on the stack.
+    let shifts = |axis: usize| -> ([isize; 3], usize) {
         let (lo_p, hi_p) = (reach_p.0[axis], reach_p.1[axis]);
         let (lo_q, hi_q) = (reach_q.0[axis], reach_q.1[axis]);
         let candidates: &[isize] = if domain.periodic(axis) && !p.span[axis] && !q.span[axis] {
@@ -113,16 +115,21 @@ fn overlaps(
         } else {
             &[0]
         };
-        candidates
-            .iter()
-            .map(|k| k * domain.extent(axis))
+        let mut found = ([0; 3], 0);
+        for s in candidates.iter().map(|k| k * domain.extent(axis)) {
             // q's node i_q is p's node i_q - shift.
-            .filter(|s| lo_q - s < hi_p && lo_p < hi_q - s)
-            .collect()
+            if lo_q - s < hi_p && lo_p < hi_q - s {
+                found.0[found.1] = s;
+                found.1 += 1;
+            }
+        }
+        found
     };
-    let (sx, sy) = (shifts(0), shifts(1));
-    sx.iter()
-        .flat_map(|&x| sy.iter().map(move |&y| [x, y]))
+    let (sx, nx) = shifts(0);
+    let (sy, ny) = shifts(1);
+    sx[..nx]
+        .iter()
+        .flat_map(|&x| sy[..ny].iter().map(move |&y| [x, y]))
         .collect()
 }
 
