@@ -103,7 +103,7 @@ enum Usable<'a> {
 /// Heun's first stage (SPEC §4 step 2): r₁ = ū − (ū·∇) d at the nodes of layers up to
 /// `last` ([`LAST_PREDICTED_LAYER`] in a step: those the second stage reads; 0 at most
 /// others) and d* = d + r₁, by rows on the team; `usable` keeps the masked nodes'
-/// stencils for the second stage. `spans` are the rows' [`row_spans`].
+/// stencils for the second stage. `spans` are the rows' [`super::faces::row_spans`].
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn first_stage(
     team: &Team,

@@ -203,7 +203,7 @@ struct ContactPatch {
     force: [Vec<f64>; 2],
 }
 
-/// [`add_body_contact`]'s force of the pair `p`, `q` under `shift`; `None` where no face
+/// [`body_contact_forces`]' force of the pair `p`, `q` under `shift`; `None` where no face
 /// of theirs touches.
 fn pair_contact(
     (p, reach_p): (&WindowedBody, ([isize; 2], [isize; 2])),
@@ -279,8 +279,9 @@ fn pair_contact(
 
 impl WindowedBody {
     /// Adds the wall repulsion of SPEC §9 to the window's force (after
-    /// [`WindowedBody::window_force`], before [`WindowedBody::scatter`]): at every node
-    /// with φ < ε within `wall_range` of a no-slip wall, `k (1/s − 1) c(φ)` away from it.
+    /// [`WindowedBody::window_force`], before [`WindowedBody::add_force_within`]): at
+    /// every node with φ < ε within `wall_range` of a no-slip wall, `k (1/s − 1) c(φ)`
+    /// away from it.
     /// The obstacles' surfaces (`obstacles`, all but the one the body is clamped to)
     /// repel alike: s is the node's exact distance to the surface over `wall_range`, the
     /// push along the surface's outward normal.

@@ -8,8 +8,9 @@ impl WindowedBody {
     /// all have d, its divergence, the driving force `driving` removed where the body is
     /// (weighted by the node's H) and the anchor's pull (`time` is the step the force is
     /// for: the anchor's θ is evaluated there), up to the force on the window's own nodes,
-    /// which [`WindowedBody::scatter`] then adds to the grid. This part reads no lattice field
-    /// but ρ, and that only for an anchored body (which must then be given `rho`).
+    /// which [`WindowedBody::add_force_within`] then adds to the grid. This part reads
+    /// no lattice field but ρ, and that only for an anchored body (which must then be
+    /// given `rho`).
     /// `sink`, if given, receives each of the window's own rows as soon as its force is
     /// final, in whatever order the team finishes them (those beyond the grid's rows
     /// not at all).

@@ -63,9 +63,9 @@ impl WindowedBody {
         }
     }
 
-    /// The runs of grid nodes [`WindowedBody::scatter`] writes, appended to `forced` in
-    /// its order, without writing them (a [`RowSink`] did); each row checked against
-    /// `allowed` as there.
+    /// The runs of grid nodes [`WindowedBody::add_force_within`] writes, appended to
+    /// `forced` in its order, without writing them (a [`RowSink`] did); each row checked
+    /// against `allowed` as there.
     pub fn forced_nodes(
         &self,
         domain: &Domain,
@@ -128,7 +128,7 @@ impl WindowedBody {
 
     /// Finds the body's excess density λ (ρ_s/ρ_f − 1) (SPEC §9) at the nodes of this
     /// step's scatter plan (every node with H > 0 is in it), for
-    /// [`WindowedBody::add_excess_and_weight`]: the part of it that reads the body only,
+    /// [`WindowedBody::add_excess_and_weight_within`]: the part that reads the body only,
     /// so that the bodies can take it on their own threads.
     ///
     /// λ = H (φ): SPEC's λ_q = H_q / max(1, Σ H) is H_q wherever the bodies' surfaces
