@@ -102,27 +102,8 @@ fn for_each_body(
     team: &Team,
     work: impl Fn(&mut WindowedBody, &Team) -> Result<()> + Sync,
 ) -> Result<()> {
-    use std::sync::Mutex;
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    let cells: Vec<Mutex<(&mut WindowedBody, Result<()>)>> =
-        solids.iter_mut().map(|w| Mutex::new((w, Ok(())))).collect();
-    let next = AtomicUsize::new(0);
-    team.run(&|_| {
-        let one = Team::new(1);
-        loop {
-            let k = next.fetch_add(1, Ordering::Relaxed);
-            let Some(cell) = cells.get(k) else { break };
-            // Each cell is taken by one member only; a poisoned lock still holds it whole.
-            let mut cell = cell.lock().unwrap_or_else(|e| e.into_inner());
-            let (w, result) = &mut *cell;
-            *result = work(w, &one);
-        }
-    });
-    for cell in cells {
-        let (_, result) = cell.into_inner().unwrap_or_else(|e| e.into_inner());
-        result?;
-    }
-    Ok(())
+    let results = team.map_each(solids.iter_mut().collect(), |w| work(w, &Team::new(1)));
+    results.into_iter().collect()
 }
 
 /// `nodes` as runs of consecutive indices, in their order.
@@ -723,7 +704,7 @@ impl Simulation {
             // The equilibrium's correction that goes with the excess density
             // (docs/method.md §4, "A dense body carried by its flow"), for free bodies
             // only: on FSI2's clamped beam in its flow the correction made the run stop
-            // at 1.2 s where without it it reaches 6.7 s (docs/method.md §4).
+            // far sooner than without it (docs/method.md §4 has the runs).
             let periodic = [self.boundaries.periodic_x(), self.boundaries.periodic_y()];
             let mut corrected = Vec::new();
             for w in self.solids.iter().filter(|w| w.has_own_density()) {

@@ -154,26 +154,42 @@ impl Team {
     /// own result, which the caller then applies in order, so that the bits do not
     /// depend on the threads. On one member, or for n ≤ 1, the caller does it all.
     pub(crate) fn map<T: Send>(&self, n: usize, work: impl Fn(usize) -> T + Sync) -> Vec<T> {
-        if self.members == 1 || n <= 1 {
-            return (0..n).map(work).collect();
+        self.map_each((0..n).collect(), work)
+    }
+
+    /// [`Team::map`] over `items`, each handed to `work` by value (a body's `&mut`, a
+    /// block's rows of the grid), the results in the items' order.
+    pub(crate) fn map_each<I: Send, T: Send>(
+        &self,
+        items: Vec<I>,
+        work: impl Fn(I) -> T + Sync,
+    ) -> Vec<T> {
+        if self.members == 1 || items.len() <= 1 {
+            return items.into_iter().map(work).collect();
         }
-        let cells: Vec<Mutex<Option<T>>> = (0..n).map(|_| Mutex::new(None)).collect();
+        let cells: Vec<Mutex<(Option<I>, Option<T>)>> = items
+            .into_iter()
+            .map(|i| Mutex::new((Some(i), None)))
+            .collect();
         let next = AtomicUsize::new(0);
         self.run(&|_| {
-            loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(cell) = cells.get(i) else { break };
-                let result = work(i);
-                *cell.lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+            while let Some(cell) = cells.get(next.fetch_add(1, Ordering::Relaxed)) {
+                // Each cell is taken by one member only; a poisoned lock still holds it
+                // whole.
+                let mut cell = cell.lock().unwrap_or_else(|e| e.into_inner());
+                if let Some(item) = cell.0.take() {
+                    cell.1 = Some(work(item));
+                }
             }
         });
         cells
             .into_iter()
             .map(|cell| {
                 // `run` returns once every member has left the loop, which each leaves
-                // only when no i is left: every cell has been filled.
+                // only when no cell is left: every cell has its result.
                 cell.into_inner()
                     .unwrap_or_else(|e| e.into_inner())
+                    .1
                     .expect("every result is in when the team's job ends")
             })
             .collect()

@@ -407,7 +407,7 @@ fn the_turek_hron_fsi3_beam_swings_at_the_published_amplitude_and_frequency() {
     let mut sim = Simulation::new(resolved.config).unwrap();
     let at = |t: f64| (t / units.dt).round() as u64;
     sim.run(at(5.0));
-    // The structure's force and the tip every 20 steps (0.1 ms, a 1 900th of a period).
+    // The structure's force and the tip every 20 steps: some 1 900 samples a period.
     sim.log_history(20);
     sim.run(at(10.0) - sim.steps());
     let (mut time, mut uy, mut drag) = (Vec::new(), Vec::new(), Vec::new());

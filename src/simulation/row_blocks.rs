@@ -6,8 +6,6 @@
 
 use crate::team::Team;
 use std::ops::Range;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Runs `job(block, parts)` for blocks of whole rows of `rows` (grid rows of `stride`
 /// nodes, halo rows included) of the grid arrays `arrays`, on the team's members:
@@ -34,28 +32,20 @@ pub(super) fn for_row_blocks<const N: usize>(
     };
     let rows_per_block = rows.len().div_ceil(blocks);
     let mut rests: [&mut [f64]; N] = arrays.map(|a| &mut a[rows.start * stride..rows.end * stride]);
-    let mut cells = Vec::with_capacity(blocks);
+    let mut parts = Vec::with_capacity(blocks);
     let mut first = rows.start;
     while first < rows.end {
         let end = (first + rows_per_block).min(rows.end);
         let n = (end - first) * stride;
-        let parts: [&mut [f64]; N] = std::array::from_fn(|o| {
+        let block: [&mut [f64]; N] = std::array::from_fn(|o| {
             let (part, rest) = std::mem::take(&mut rests[o]).split_at_mut(n);
             rests[o] = rest;
             part
         });
-        cells.push(Mutex::new((first * stride..end * stride, parts)));
+        parts.push((first * stride..end * stride, block));
         first = end;
     }
-    let next = AtomicUsize::new(0);
-    team.run(&|_| {
-        while let Some(cell) = cells.get(next.fetch_add(1, Ordering::Relaxed)) {
-            // Each block is taken by one member only; a poisoned lock still holds it whole.
-            let mut cell = cell.lock().unwrap_or_else(|e| e.into_inner());
-            let (block, parts) = &mut *cell;
-            job(block.clone(), parts);
-        }
-    });
+    team.map_each(parts, |(block, mut parts)| job(block, &mut parts));
 }
 
 /// The part `(from, to)` of the run of `len` grid nodes from `g` that lies in `block`,
