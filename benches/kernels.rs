@@ -13,7 +13,7 @@ mod bench_cases;
 use bench_cases::{FsiCase, bench_config};
 use lbrmt::{Boundaries, Level, Simulation, Specialisation, Variant};
 use lbrmt_kernels::d2q9::{CX, CY, Q, W};
-use lbrmt_kernels::fused::{Row, fused_row, store_fence};
+use lbrmt_kernels::fused::{Moments, Row, fused_row, store_fence};
 use lbrmt_kernels::reference::{Force, Relaxation};
 use std::time::Duration;
 
@@ -110,9 +110,11 @@ impl Arrays {
             let out = Row {
                 src,
                 dst,
-                rho: &mut rho[row.clone()],
-                ux: &mut ux[row.clone()],
-                uy: &mut uy[row],
+                moments: Some(Moments {
+                    rho: &mut rho[row.clone()],
+                    ux: &mut ux[row.clone()],
+                    uy: &mut uy[row],
+                }),
             };
             fused_row(Level::detected(), width, stores, out, force, relaxation);
         }

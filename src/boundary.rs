@@ -198,6 +198,15 @@ impl Boundaries {
         }
     }
 
+    /// Whether the ghost fill or the in-place fold reads the lattice's ρ and u: at a
+    /// moving wall (its term is weighted by the wall node's ρ), an inlet or an outlet.
+    /// Periodic sides and walls at rest read populations only.
+    pub(crate) fn read_moments(&self) -> bool {
+        [self.left, self.right, self.bottom, self.top]
+            .iter()
+            .any(|side| !matches!(side, Side::Periodic | Side::Wall))
+    }
+
     /// Whether the domain is periodic in x.
     pub fn periodic_x(&self) -> bool {
         self.left.is_periodic()

@@ -529,8 +529,12 @@ impl Simulation {
     /// Advances `n` steps inside the team. An in-place kernel takes its steps in pairs
     /// (streaming, then local); a step left over takes the two-buffer kernel of the same
     /// width, whose arithmetic is the same, so the bits do not depend on the split.
+    /// The last step writes ρ and u, and so does every step of a run in which something
+    /// reads them between steps ([`Simulation::moments_every_step`]); the populations are
+    /// the same either way.
     fn advance(&mut self, team: &Team, n: u64) -> Result<()> {
         let kernel = self.stepping_kernel();
+        let every_step = self.moments_every_step();
         let mut left = n;
         while left > 0 {
             match kernel.fused_parts() {
@@ -540,19 +544,31 @@ impl Simulation {
                             self.overlapped_half(team, width, specialisation, kind)?;
                         } else {
                             self.solid_step(team)?;
-                            self.in_place_half(team, width, specialisation, kind);
+                            let last = left == 2 && kind == InPlaceStep::Local;
+                            let moments = every_step || last;
+                            self.in_place_half(team, (width, specialisation), kind, moments);
                         }
                     }
                     left -= 2;
                 }
                 _ => {
                     self.solid_step(team)?;
-                    self.one_step(team, kernel);
+                    self.one_step(team, kernel, every_step || left == 1);
                     left -= 1;
                 }
             }
         }
         Ok(())
+    }
+
+    /// Whether something reads the lattice's ρ and u between two steps of a run: the
+    /// bodies (their velocity, excess density and the clamp's momentum), the obstacles
+    /// (their nodes are set to rest over the kernel's moments), and a side whose fill
+    /// reads them ([`Boundaries::read_moments`]). Otherwise only the last step of each
+    /// [`Simulation::run`] writes them, for what reads them after it (the outputs, the
+    /// health check, a checkpoint, the caller).
+    fn moments_every_step(&self) -> bool {
+        !self.solids.is_empty() || self.obstacles.is_some() || self.boundaries.read_moments()
     }
 
     /// SPEC §4 steps 1–6 for every body: advect d with the filtered mid-step velocity,
@@ -730,7 +746,7 @@ impl Simulation {
         self.boundaries
     }
 
-    fn one_step(&mut self, team: &Team, kernel: Variant) {
+    fn one_step(&mut self, team: &Team, kernel: Variant, moments: bool) {
         match kernel.fused_parts() {
             None => {
                 reference_step(&mut self.lattice, &self.coefficients);
@@ -746,7 +762,7 @@ impl Simulation {
                     team,
                     (self.level, width, stores, specialisation),
                     &self.coefficients,
-                    self.boundaries.periodic_x(),
+                    (self.boundaries.periodic_x(), moments),
                 );
                 self.relax_body_density(team, Collided::AtNode);
                 let boundaries = self.next_boundaries();
@@ -760,9 +776,9 @@ impl Simulation {
     fn in_place_half(
         &mut self,
         team: &Team,
-        width: Width,
-        specialisation: Specialisation,
+        (width, specialisation): (Width, Specialisation),
         kind: InPlaceStep,
+        moments: bool,
     ) {
         in_place_step(
             &mut self.lattice,
@@ -771,7 +787,7 @@ impl Simulation {
             (self.level, width, specialisation),
             &self.coefficients,
             kind,
-            self.boundaries.periodic_x(),
+            (self.boundaries.periodic_x(), moments),
         );
         self.relax_body_density(
             team,

@@ -8,7 +8,7 @@ use crate::tiles::{TileRows, Tiling, for_each_tile, tile_rows};
 use lbrmt_kernels::Level;
 use lbrmt_kernels::Specialisation;
 use lbrmt_kernels::d2q9::{CX, CY, OPP, Q, equilibrium_correction, equilibrium_shift};
-use lbrmt_kernels::fused::{self, InPlaceRow, Row, Stores, Width};
+use lbrmt_kernels::fused::{self, InPlaceRow, Moments, Row, Stores, Width};
 use lbrmt_kernels::reference::{self, Force, Relaxation};
 use std::ops::Range;
 
@@ -183,13 +183,15 @@ pub(crate) fn initialise(lattice: &mut Lattice, coefficients: &Coefficients) {
 
 /// One step with a fused kernel over the tiles: pull, collide and write in one pass per
 /// row, the workers each taking their run of tiles; the other buffer becomes current.
+/// The lattice's ρ and u are written only if `moments`: otherwise they keep an earlier
+/// step's values until a step that writes them.
 pub(crate) fn fused_step(
     lattice: &mut Lattice,
     tiling: &Tiling,
     team: &Team,
     (level, width, stores, specialisation): (Level, Width, Stores, Specialisation),
     coefficients: &Coefficients,
-    periodic_x: bool,
+    (periodic_x, moments): (bool, bool),
 ) {
     let v = lattice.step_view();
     let shape = v.shape;
@@ -214,9 +216,11 @@ pub(crate) fn fused_step(
             let row = Row {
                 src,
                 dst: rows_mut(&mut tile.arrays, local.clone()),
-                rho: &mut tile.rho[local.clone()],
-                ux: &mut tile.ux[local.clone()],
-                uy: &mut tile.uy[local],
+                moments: moments.then(|| Moments {
+                    rho: &mut tile.rho[local.clone()],
+                    ux: &mut tile.ux[local.clone()],
+                    uy: &mut tile.uy[local],
+                }),
             };
             fused::fused_row(level, width, stores, row, force, relaxation);
             if periodic_x {
@@ -246,7 +250,8 @@ pub(crate) enum InPlaceStep {
 /// One in-place (AA) step with the fused arithmetic, over the tiles. After
 /// [`InPlaceStep::Stream`] the caller folds the populations that left through the
 /// boundary back in ([`crate::boundary::fold_after_stream`]); after
-/// [`InPlaceStep::Local`] it fills the ghosts as after any step.
+/// [`InPlaceStep::Local`] it fills the ghosts as after any step. ρ and u are written
+/// only if `moments`, as in [`fused_step`].
 pub(crate) fn in_place_step(
     lattice: &mut Lattice,
     tiling: &Tiling,
@@ -254,10 +259,10 @@ pub(crate) fn in_place_step(
     kernel: (Level, Width, Specialisation),
     coefficients: &Coefficients,
     kind: InPlaceStep,
-    periodic_x: bool,
+    (periodic_x, moments): (bool, bool),
 ) {
     let view = lattice.in_place_view();
-    let plan = InPlacePlan::new(view.perm, kind, kernel, periodic_x);
+    let plan = InPlacePlan::new(view.perm, kind, kernel, (periodic_x, moments));
     let (fx, fy, labels, excess) = (&*view.fx, &*view.fy, &*view.labels, view.excess);
     let tiles = plan.tiles(
         view.arrays,
@@ -299,6 +304,8 @@ pub(crate) struct InPlacePlan {
     width: Width,
     specialisation: Specialisation,
     periodic_x: bool,
+    /// Whether the rows write their ρ and u.
+    moments: bool,
     perm: [usize; Q],
     held_by: [usize; Q],
     read: [usize; Q],
@@ -311,7 +318,7 @@ impl InPlacePlan {
         perm: [usize; Q],
         kind: InPlaceStep,
         (level, width, specialisation): (Level, Width, Specialisation),
-        periodic_x: bool,
+        (periodic_x, moments): (bool, bool),
     ) -> Self {
         let mut held_by = [0; Q];
         for q in 0..Q {
@@ -331,6 +338,7 @@ impl InPlacePlan {
             width,
             specialisation,
             periodic_x,
+            moments,
             perm,
             held_by,
             read,
@@ -412,9 +420,11 @@ impl InPlacePlan {
                 arrays: row_arrays,
                 read: self.read,
                 write: self.write,
-                rho: &mut rho[fields.clone()],
-                ux: &mut ux[fields.clone()],
-                uy: &mut uy[fields],
+                moments: self.moments.then(|| Moments {
+                    rho: &mut rho[fields.clone()],
+                    ux: &mut ux[fields.clone()],
+                    uy: &mut uy[fields],
+                }),
             };
             fused::fused_row_in_place(self.level, self.width, row, force, relaxation);
             if fold {

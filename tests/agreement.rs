@@ -267,3 +267,34 @@ fn in_place_variants_equal_the_two_buffer_kernel_bit_for_bit() {
         }
     }
 }
+
+/// A run's steps write ρ and u only where something reads them between steps, and
+/// always at a run's last step. Stepped one step at a time, every step is a last step:
+/// so a run in one call must give the bits of that one, populations and moments,
+/// whatever reads the moments (walls at rest and periodic sides do not; a lid, an
+/// inlet and obstacles do) and whether the run ends on an in-place pair or not.
+#[test]
+fn a_run_in_one_call_gives_the_bits_of_one_stepped_step_by_step() {
+    for (bname, b, with_obstacles) in boundaries() {
+        for kernel in Variant::fused() {
+            let spec = kernel.specialisation().unwrap();
+            let mut config = case(29, 14, (b, with_obstacles), spec);
+            config.kernel = Some(kernel);
+            config.threads = Some(2);
+            config.tile_height = Some(4);
+            for steps in [7, 12] {
+                let mut whole = Simulation::new(config.clone()).unwrap();
+                whole.run(steps);
+                let mut stepped = Simulation::new(config.clone()).unwrap();
+                for _ in 0..steps {
+                    stepped.step();
+                }
+                let (a, s) = (state(&whole), state(&stepped));
+                let what = format!("{kernel} {bname}, {steps} steps");
+                assert!(a.pops == s.pops, "{what}: populations differ");
+                assert!(a.rho == s.rho && a.u == s.u, "{what}: ρ or u differ");
+                assert_eq!(a.forces, s.forces, "{what}: obstacle forces differ");
+            }
+        }
+    }
+}

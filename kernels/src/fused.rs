@@ -1,5 +1,6 @@
 //! Fused pull stream → moments (half force) → equilibrium → Guo source → BGK collision →
-//! write, for one row of nodes, writing ρ and u as it goes (SPEC §2).
+//! write, for one row of nodes, writing ρ and u as it goes where the caller asks for them
+//! (SPEC §2).
 //!
 //! The collision is written per pair of opposite velocities (q, q̄): the equilibrium and
 //! the Guo source split into a part that is even in c and one that is odd, so each pair
@@ -47,17 +48,27 @@ pub enum Stores {
 }
 
 /// One row of work: the nine source rows already shifted by `−c_q` (pull), the nine
-/// destination rows, and the row's ρ, uₓ, u_y, all of the row's length `n`.
+/// destination rows, whose length is the row's `n`, and where to write the row's ρ, uₓ,
+/// u_y, if anywhere.
 pub struct Row<'a> {
-    /// Source row of each population, starting at node `(i₀ − c_qx, j − c_qy)`.
+    /// Source row of each population, starting at node `(i₀ − c_qx, j − c_qy)`, at
+    /// least `n` long.
     pub src: [&'a [f64]; Q],
-    /// Destination row of each population.
+    /// Destination row of each population, `n` long.
     pub dst: [&'a mut [f64]; Q],
-    /// Density, written.
+    /// The row's moments, written if given.
+    pub moments: Option<Moments<'a>>,
+}
+
+/// Where a kernel writes a row's moments, each slice of the row's length. A step whose
+/// moments nothing reads passes none: the three stores are a seventh of a node's memory
+/// traffic, and more of its time in cache.
+pub struct Moments<'a> {
+    /// Density.
     pub rho: &'a mut [f64],
-    /// Velocity x, written.
+    /// Velocity x, (Σ f c + F/2)/ρ.
     pub ux: &'a mut [f64],
-    /// Velocity y, written.
+    /// Velocity y.
     pub uy: &'a mut [f64],
 }
 
@@ -215,21 +226,19 @@ fn by_width<I: Isa, F: ForceAt, R: OmegaAt>(
     force: &F,
     relax: &R,
 ) {
-    let Row {
-        src,
-        dst,
-        rho,
-        ux,
-        uy,
-    } = row;
-    let n = rho.len();
+    let Row { src, dst, moments } = row;
+    let n = dst[0].len();
+    assert!(
+        dst.iter().all(|d| d.len() == n),
+        "the destination rows must have one length"
+    );
     let src: [&[f64]; Q] = src.map(|s| &s[..n]);
-    let mut dst = dst.map(|d| &mut d[..n]);
+    let mut dst = dst;
     let mut io = TwoBuffers {
         src: &src,
         dst: &mut dst,
     };
-    let out = (rho, ux, uy);
+    let out = (n, moments);
     match (width, stores) {
         (Width::Scalar, _) => run_row::<I::X1, I::X1, false, _, _, _>(&mut io, out, force, relax),
         (Width::X4, _) => run_row::<I::X4, I::X1, false, _, _, _>(&mut io, out, force, relax),
@@ -244,18 +253,15 @@ fn by_width<I: Isa, F: ForceAt, R: OmegaAt>(
 /// positioned for this row, and which array each population is read from and written
 /// to. Each node reads and writes the same nine locations, so the update is in place.
 pub struct InPlaceRow<'a> {
-    /// The buffer's arrays, each starting at the location node 0 of the row reads.
+    /// The buffer's arrays, each starting at the location node 0 of the row reads, all
+    /// of the row's length `n`.
     pub arrays: [&'a mut [f64]; Q],
     /// Population q is read from `arrays[read[q]]`.
     pub read: [usize; Q],
     /// Population q is written to `arrays[write[q]]`.
     pub write: [usize; Q],
-    /// Density, written.
-    pub rho: &'a mut [f64],
-    /// Velocity x, written.
-    pub ux: &'a mut [f64],
-    /// Velocity y, written.
-    pub uy: &'a mut [f64],
+    /// The row's moments, written if given.
+    pub moments: Option<Moments<'a>>,
 }
 
 /// Runs the fused step in place on one row (AA pattern), with the same arithmetic as
@@ -316,20 +322,19 @@ fn in_place_by_width<I: Isa, F: ForceAt, R: OmegaAt>(
         arrays,
         read,
         write,
-        rho,
-        ux,
-        uy,
+        moments,
     } = row;
-    let n = rho.len();
+    let n = arrays[0].len();
     let mut arrays = arrays;
-    for a in arrays.iter() {
-        assert!(a.len() >= n, "in-place rows must cover the row");
-    }
+    assert!(
+        arrays.iter().all(|a| a.len() == n),
+        "the in-place rows must have one length"
+    );
     assert!(
         read.iter().chain(&write).all(|&a| a < Q),
         "read and write must name arrays 0..9"
     );
-    let out = (rho, ux, uy);
+    let out = (n, moments);
     // Both kinds of AA step write q where they read q̄ (write = read ∘ OPP), so with the
     // arrays in the order read names them every load and store reaches a fixed array:
     // nine slices the loop keeps in registers, where a permutation known only at run
@@ -357,7 +362,7 @@ fn in_place_by_width<I: Isa, F: ForceAt, R: OmegaAt>(
 fn run_in_place<I: Isa, P: Populations, F: ForceAt, R: OmegaAt>(
     width: Width,
     io: &mut P,
-    out: (&mut [f64], &mut [f64], &mut [f64]),
+    out: (usize, Option<Moments<'_>>),
     force: &F,
     relax: &R,
 ) {
@@ -626,29 +631,58 @@ impl OmegaAt for LabelOmega<'_> {
     }
 }
 
-/// The row in packs of `V`, the remainder one node at a time in `S` (the same
-/// arithmetic: `S` is the level's scalar).
+/// The row of `n` nodes, writing its moments if given: one loop each way, so that a
+/// row without them has no test in its loop.
 #[inline(always)]
 fn run_row<V: Lanes, S: Lanes, const STREAM: bool, P: Populations, F: ForceAt, R: OmegaAt>(
     io: &mut P,
+    (n, moments): (usize, Option<Moments<'_>>),
+    force: &F,
+    relax: &R,
+) {
+    force.check(n);
+    relax.check(n);
+    match moments {
+        Some(Moments { rho, ux, uy }) => {
+            assert!(
+                rho.len() == n && ux.len() == n && uy.len() == n,
+                "the moments must have the row's length"
+            );
+            packs::<V, S, STREAM, true, P, F, R>(io, n, (rho, ux, uy), force, relax)
+        }
+        None => packs::<V, S, STREAM, false, P, F, R>(io, n, Default::default(), force, relax),
+    }
+}
+
+/// The row in packs of `V`, the remainder one node at a time in `S` (the same
+/// arithmetic: `S` is the level's scalar); the moments into `out` if `MOMENTS`, when
+/// each of its slices holds `n` nodes.
+#[inline(always)]
+fn packs<
+    V: Lanes,
+    S: Lanes,
+    const STREAM: bool,
+    const MOMENTS: bool,
+    P: Populations,
+    F: ForceAt,
+    R: OmegaAt,
+>(
+    io: &mut P,
+    n: usize,
     (rho, ux, uy): (&mut [f64], &mut [f64], &mut [f64]),
     force: &F,
     relax: &R,
 ) {
-    let n = rho.len();
-    let (ux, uy) = (&mut ux[..n], &mut uy[..n]);
-    force.check(n);
-    relax.check(n);
     let mut k = 0;
     while k + V::WIDTH <= n {
-        // SAFETY: every slice holds n nodes (checked above and where `io` was built),
-        // and k + WIDTH <= n.
-        unsafe { node_pack::<V, STREAM, P, F, R>(io, (rho, ux, uy), k, force, relax) };
+        // SAFETY: every slice holds n nodes (checked by `run_row` and where `io` was
+        // built), the moments too if `MOMENTS`, and k + WIDTH <= n.
+        unsafe { node_pack::<V, STREAM, MOMENTS, P, F, R>(io, (rho, ux, uy), k, force, relax) };
         k += V::WIDTH;
     }
     while k < n {
         // SAFETY: as above, with a width of 1.
-        unsafe { node_pack::<S, false, P, F, R>(io, (rho, ux, uy), k, force, relax) };
+        unsafe { node_pack::<S, false, MOMENTS, P, F, R>(io, (rho, ux, uy), k, force, relax) };
         k += 1;
     }
 }
@@ -682,10 +716,17 @@ const W2: f64 = 1.0 / 36.0;
 /// [`shifted_node_pack`] instead, in the reference's order.
 ///
 /// # Safety
-/// Every slice reached through `io`, `force`, `relax` and the three outputs holds at
-/// least `k + V::WIDTH` nodes.
+/// Every slice reached through `io`, `force` and `relax`, and if `MOMENTS` the three
+/// outputs, holds at least `k + V::WIDTH` nodes.
 #[inline(always)]
-unsafe fn node_pack<V: Lanes, const STREAM: bool, P: Populations, F: ForceAt, R: OmegaAt>(
+unsafe fn node_pack<
+    V: Lanes,
+    const STREAM: bool,
+    const MOMENTS: bool,
+    P: Populations,
+    F: ForceAt,
+    R: OmegaAt,
+>(
     io: &mut P,
     (rho_out, ux_out, uy_out): (&mut [f64], &mut [f64], &mut [f64]),
     k: usize,
@@ -713,7 +754,7 @@ unsafe fn node_pack<V: Lanes, const STREAM: bool, P: Populations, F: ForceAt, R:
     if F::SHIFTED {
         // SAFETY: as above.
         unsafe {
-            shifted_node_pack::<V, STREAM, P, F, R>(
+            shifted_node_pack::<V, STREAM, MOMENTS, P, F, R>(
                 io,
                 (rho_out, ux_out, uy_out),
                 k,
@@ -734,12 +775,12 @@ unsafe fn node_pack<V: Lanes, const STREAM: bool, P: Populations, F: ForceAt, R:
     let jx = half.mul_add(fx, east - west);
     let jy = half.mul_add(fy, north - south);
     let inv = V::splat(1.0) / rho;
-    let ux = jx * inv;
-    let uy = jy * inv;
-    unsafe {
-        rho.store_unchecked(rho_out, k);
-        ux.store_unchecked(ux_out, k);
-        uy.store_unchecked(uy_out, k);
+    if MOMENTS {
+        unsafe {
+            rho.store_unchecked(rho_out, k);
+            (jx * inv).store_unchecked(ux_out, k);
+            (jy * inv).store_unchecked(uy_out, k);
+        }
     }
 
     let omega = unsafe { relax.at::<V>(k) };
@@ -829,6 +870,7 @@ unsafe fn pair<V: Lanes, const STREAM: bool, P: Populations>(
 unsafe fn shifted_node_pack<
     V: Lanes,
     const STREAM: bool,
+    const MOMENTS: bool,
     P: Populations,
     F: ForceAt,
     R: OmegaAt,
@@ -849,10 +891,12 @@ unsafe fn shifted_node_pack<
     let half = V::splat(0.5);
     let ux = (mx + half * fx) / rho;
     let uy = (my + half * fy) / rho;
-    unsafe {
-        rho.store_unchecked(rho_out, k);
-        ux.store_unchecked(ux_out, k);
-        uy.store_unchecked(uy_out, k);
+    if MOMENTS {
+        unsafe {
+            rho.store_unchecked(rho_out, k);
+            ux.store_unchecked(ux_out, k);
+            uy.store_unchecked(uy_out, k);
+        }
     }
 
     let omega = unsafe { relax.at::<V>(k) };
@@ -1025,9 +1069,11 @@ mod tests {
                             let io = Row {
                                 src,
                                 dst,
-                                rho: r,
-                                ux: x,
-                                uy: y,
+                                moments: Some(Moments {
+                                    rho: r,
+                                    ux: x,
+                                    uy: y,
+                                }),
                             };
                             fused_row(level, width, Stores::Cached, io, force, relaxation);
                         }
@@ -1049,9 +1095,11 @@ mod tests {
                                 arrays,
                                 read: std::array::from_fn(|q| q),
                                 write: std::array::from_fn(|q| q),
-                                rho: r,
-                                ux: x,
-                                uy: y,
+                                moments: Some(Moments {
+                                    rho: r,
+                                    ux: x,
+                                    uy: y,
+                                }),
                             };
                             fused_row_in_place(level, width, io, force, relaxation);
                         }
@@ -1061,6 +1109,85 @@ mod tests {
             }
         }
         eprintln!("shifted kernels vs reference: worst {worst} ulps");
+    }
+
+    /// A row run without its moments writes the populations of one run with them,
+    /// bit for bit, in every kernel: the moments' stores are all that differs.
+    #[test]
+    fn a_row_without_its_moments_writes_the_same_populations() {
+        let omega = [1.0 / 0.8, 1.0 / 0.6, 1.0 / 1.3];
+        for n in [37, 8, 3] {
+            let row = shifted_row(n, 7 * n as u64);
+            let shifted = Force::Shifted {
+                fx: &row.fx,
+                fy: &row.fy,
+                excess: &row.excess,
+                correction: [&row.correction[0], &row.correction[1], &row.correction[2]],
+            };
+            let field = Force::Field {
+                fx: &row.fx,
+                fy: &row.fy,
+            };
+            let uniform = Force::Uniform {
+                fx: 2e-5,
+                fy: -1e-5,
+            };
+            let by_label = Relaxation::ByLabel {
+                labels: &row.labels,
+                omega: &omega,
+            };
+            let src: [&[f64]; Q] = std::array::from_fn(|q| row.f[q].as_slice());
+            for (force, relaxation) in [
+                (uniform, Relaxation::Uniform(omega[1])),
+                (field, by_label),
+                (shifted, by_label),
+            ] {
+                for level in Level::supported_levels() {
+                    // (Streaming stores need aligned rows: the agreement suite runs
+                    // them through the lattice.)
+                    for width in [Width::Scalar, Width::X4, Width::X8] {
+                        let two_buffer = |with_moments: bool| {
+                            let mut out = vec![vec![0.0; n]; Q];
+                            let [mut r, mut x, mut y] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+                            let mut it = out.iter_mut();
+                            let dst: [&mut [f64]; Q] =
+                                std::array::from_fn(|_| it.next().unwrap().as_mut_slice());
+                            let moments = with_moments.then(|| Moments {
+                                rho: &mut r,
+                                ux: &mut x,
+                                uy: &mut y,
+                            });
+                            let io = Row { src, dst, moments };
+                            fused_row(level, width, Stores::Cached, io, force, relaxation);
+                            out
+                        };
+                        let in_place = |with_moments: bool| {
+                            let mut arrays = row.f.clone();
+                            let [mut r, mut x, mut y] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+                            let mut it = arrays.iter_mut();
+                            let rows: [&mut [f64]; Q] =
+                                std::array::from_fn(|_| it.next().unwrap().as_mut_slice());
+                            let moments = with_moments.then(|| Moments {
+                                rho: &mut r,
+                                ux: &mut x,
+                                uy: &mut y,
+                            });
+                            let io = InPlaceRow {
+                                arrays: rows,
+                                read: std::array::from_fn(|q| OPP[q]),
+                                write: std::array::from_fn(|q| q),
+                                moments,
+                            };
+                            fused_row_in_place(level, width, io, force, relaxation);
+                            arrays
+                        };
+                        let what = format!("{level} {width:?} n = {n}");
+                        assert_eq!(two_buffer(false), two_buffer(true), "{what}");
+                        assert_eq!(in_place(false), in_place(true), "{what} in place");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
@@ -1077,9 +1204,11 @@ mod tests {
             let io = Row {
                 src,
                 dst,
-                rho: &mut r,
-                ux: &mut x,
-                uy: &mut y,
+                moments: Some(Moments {
+                    rho: &mut r,
+                    ux: &mut x,
+                    uy: &mut y,
+                }),
             };
             fused_row(
                 Level::detected(),

@@ -76,7 +76,8 @@ impl Simulation {
             self.lattice.perm(),
             kind,
             (self.level, width, specialisation),
-            self.boundaries.periodic_x(),
+            // The bodies read the moments every step.
+            (self.boundaries.periodic_x(), true),
         );
         let view = self.lattice.in_place_view();
         let (fx, fy, labels) = (view.fx, view.fy, view.labels);
