@@ -198,11 +198,12 @@ impl Boundaries {
         }
     }
 
-    /// Whether the ghost fill or the in-place fold reads the lattice's ρ and u: at a
-    /// moving wall (its term is weighted by the wall node's ρ), an inlet or an outlet.
-    /// Periodic sides and walls at rest read populations only.
-    pub(crate) fn read_moments(&self) -> bool {
-        [self.left, self.right, self.bottom, self.top]
+    /// Whether the ghost fill or the in-place fold reads the lattice's ρ and u at any of
+    /// `sides`: at a moving wall (its term is weighted by the wall node's ρ), an inlet
+    /// or an outlet (its node's u and its inner neighbour's). Periodic sides and walls at
+    /// rest read populations only.
+    pub(crate) fn read_moments_at(sides: &[Side]) -> bool {
+        sides
             .iter()
             .any(|side| !matches!(side, Side::Periodic | Side::Wall))
     }

@@ -8,7 +8,8 @@ use crate::obstacle::cover;
 use crate::obstacle::links::ObstacleLinks;
 use crate::solid::{Contact, Domain, WindowedBody, body_contact_forces};
 use crate::step::{
-    Coefficients, InPlaceStep, fused_step, in_place_step, initialise, reference_step,
+    Coefficients, InPlaceStep, MomentRows, RowMoments, fused_step, in_place_step, initialise,
+    reference_step,
 };
 use crate::team::Team;
 use crate::tiles::{Tiling, Workers, default_tile_height};
@@ -185,6 +186,9 @@ pub struct Simulation {
     obstacles: Option<ObstacleLinks>,
     /// The obstacles' forces and the probes' displacements, step by step, when asked for.
     history: HistoryLog,
+    /// Scratch: which nodes of each row the coming step writes ρ and u for
+    /// ([`Simulation::moment_rows`]).
+    moment_rows: Vec<RowMoments>,
     /// The obstacles' momentum exchange after each of the latest two steps, tagged with
     /// the step, when a body is clamped to one: a structure's force pairs the
     /// exchange of the step before with the body's momentum change (see
@@ -287,6 +291,7 @@ impl Simulation {
             labelled: Vec::new(),
             obstacles: None,
             history: HistoryLog::default(),
+            moment_rows: Vec::new(),
             exchanges: [(u64::MAX, Vec::new()), (u64::MAX, Vec::new())],
             probes: config.probes.clone(),
             failure: None,
@@ -529,12 +534,11 @@ impl Simulation {
     /// Advances `n` steps inside the team. An in-place kernel takes its steps in pairs
     /// (streaming, then local); a step left over takes the two-buffer kernel of the same
     /// width, whose arithmetic is the same, so the bits do not depend on the split.
-    /// The last step writes ρ and u, and so does every step of a run in which something
-    /// reads them between steps ([`Simulation::moments_every_step`]); the populations are
-    /// the same either way.
+    /// The last step writes ρ and u everywhere, the others where something reads them
+    /// before the next step ([`Simulation::moment_rows`]); the populations are the same
+    /// either way.
     fn advance(&mut self, team: &Team, n: u64) -> Result<()> {
         let kernel = self.stepping_kernel();
-        let every_step = self.moments_every_step();
         let mut left = n;
         while left > 0 {
             match kernel.fused_parts() {
@@ -545,15 +549,14 @@ impl Simulation {
                         } else {
                             self.solid_step(team)?;
                             let last = left == 2 && kind == InPlaceStep::Local;
-                            let moments = every_step || last;
-                            self.in_place_half(team, (width, specialisation), kind, moments);
+                            self.in_place_half(team, (width, specialisation), kind, last);
                         }
                     }
                     left -= 2;
                 }
                 _ => {
                     self.solid_step(team)?;
-                    self.one_step(team, kernel, every_step || left == 1);
+                    self.one_step(team, kernel, left == 1);
                     left -= 1;
                 }
             }
@@ -561,14 +564,53 @@ impl Simulation {
         Ok(())
     }
 
-    /// Whether something reads the lattice's ρ and u between two steps of a run: the
-    /// bodies (their velocity, excess density and the clamp's momentum), the obstacles
-    /// (their nodes are set to rest over the kernel's moments), and a side whose fill
-    /// reads them ([`Boundaries::read_moments`]). Otherwise only the last step of each
-    /// [`Simulation::run`] writes them, for what reads them after it (the outputs, the
-    /// health check, a checkpoint, the caller).
-    fn moments_every_step(&self) -> bool {
-        !self.solids.is_empty() || self.obstacles.is_some() || self.boundaries.read_moments()
+    /// Which nodes' ρ and u the coming step writes, into `rows`: everywhere at the
+    /// last step of a [`Simulation::run`] (`last`), for what reads them after it (the
+    /// outputs, the health check, a checkpoint, the caller); otherwise where something
+    /// reads them before the next step: the rows of the bodies' windows
+    /// ([`WindowedBody::fluid_rows`]), the rows along a bottom or top side whose fill
+    /// reads them, and the ends of every row where a left or right side's does
+    /// ([`Boundaries::read_moments`]). An obstacle's nodes are set to rest after each
+    /// step, and its links read populations only.
+    fn moment_rows<'a>(&self, last: bool, rows: &'a mut Vec<RowMoments>) -> MomentRows<'a> {
+        if last {
+            return MomentRows::All;
+        }
+        let b = self.boundaries;
+        let (ny, domain) = (self.ny(), self.domain());
+        let base = if Boundaries::read_moments_at(&[b.left, b.right]) {
+            RowMoments::Ends
+        } else {
+            RowMoments::Skip
+        };
+        let mut whole = vec![false; ny];
+        for w in &self.solids {
+            w.fluid_rows(&domain, &mut whole);
+        }
+        // An outlet reads its nodes' inner neighbours as well: two rows at each side.
+        for (read, edge_rows) in [
+            (Boundaries::read_moments_at(&[b.bottom]), [0, 1]),
+            (
+                Boundaries::read_moments_at(&[b.top]),
+                [ny.saturating_sub(1), ny.saturating_sub(2)],
+            ),
+        ] {
+            if read {
+                for j in edge_rows.into_iter().filter(|&j| j < ny) {
+                    whole[j] = true;
+                }
+            }
+        }
+        if whole.iter().all(|&w| w) {
+            return MomentRows::All;
+        }
+        rows.clear();
+        rows.extend(
+            whole
+                .iter()
+                .map(|&w| if w { RowMoments::All } else { base }),
+        );
+        MomentRows::ByRow(rows)
     }
 
     /// SPEC §4 steps 1–6 for every body: advect d with the filtered mid-step velocity,
@@ -746,7 +788,7 @@ impl Simulation {
         self.boundaries
     }
 
-    fn one_step(&mut self, team: &Team, kernel: Variant, moments: bool) {
+    fn one_step(&mut self, team: &Team, kernel: Variant, last: bool) {
         match kernel.fused_parts() {
             None => {
                 reference_step(&mut self.lattice, &self.coefficients);
@@ -756,6 +798,8 @@ impl Simulation {
                 self.fill_obstacle_links();
             }
             Some((width, stores, specialisation)) => {
+                let mut rows = std::mem::take(&mut self.moment_rows);
+                let moments = self.moment_rows(last, &mut rows);
                 fused_step(
                     &mut self.lattice,
                     &self.tiling,
@@ -764,6 +808,7 @@ impl Simulation {
                     &self.coefficients,
                     (self.boundaries.periodic_x(), moments),
                 );
+                self.moment_rows = rows;
                 self.relax_body_density(team, Collided::AtNode);
                 let boundaries = self.next_boundaries();
                 fill_ghosts_but_periodic_x(&mut self.lattice, &boundaries);
@@ -778,8 +823,10 @@ impl Simulation {
         team: &Team,
         (width, specialisation): (Width, Specialisation),
         kind: InPlaceStep,
-        moments: bool,
+        last: bool,
     ) {
+        let mut rows = std::mem::take(&mut self.moment_rows);
+        let moments = self.moment_rows(last, &mut rows);
         in_place_step(
             &mut self.lattice,
             &self.tiling,
@@ -789,6 +836,7 @@ impl Simulation {
             kind,
             (self.boundaries.periodic_x(), moments),
         );
+        self.moment_rows = rows;
         self.relax_body_density(
             team,
             match kind {

@@ -511,3 +511,89 @@ fn the_density_mismatch_is_the_area_change_of_the_map_the_fluid_did_not_follow()
         );
     }
 }
+
+/// A step writes ρ and u only on the rows that something reads before the next step
+/// (the bodies' windows and rings, the sides that read them) and everywhere at a run's
+/// last step; stepped one step at a time every step is a last step. So a run in one
+/// call must give the bits of that one: discs carried across rows and the periodic edge
+/// (their windows follow them), on one thread and on two (one disc takes the
+/// overlapped step there, two do not), and presets with walls, gravity, contact, a
+/// clamped beam, an inlet and an outlet.
+#[test]
+fn bodies_read_only_moments_their_runs_wrote() {
+    let disc = |center: [f64; 2]| {
+        let mut body = Body::whole_domain(1e-3, 3e-3);
+        body.shape = BodyShape::Disc {
+            center,
+            radius: 6.0,
+        };
+        body
+    };
+    let mut cases = Vec::new();
+    for (bodies, threads) in [(1, 1), (1, 2), (2, 2)] {
+        let mut config = Config::new(48, 40, 0.8);
+        config.initial = Initial::Uniform {
+            rho: 1.0,
+            u: [0.02, 0.04],
+        };
+        config.bodies = [disc([14.0, 30.0]), disc([36.0, 12.0])][..bodies].to_vec();
+        config.threads = Some(threads);
+        cases.push((
+            format!("{bodies} disc(s), {threads} thread(s)"),
+            config,
+            300,
+        ));
+    }
+    for name in ["dkt", "turek-hron-fsi1", "cavity-disc"] {
+        let config = lbrmt::scenario::preset(name)
+            .unwrap()
+            .resolve()
+            .unwrap()
+            .config;
+        cases.push((name.to_string(), config, 40));
+    }
+    for (what, config, steps) in cases {
+        let mut whole = Simulation::new(config.clone()).unwrap();
+        whole.run(steps);
+        let mut stepped = Simulation::new(config).unwrap();
+        for _ in 0..steps {
+            stepped.step();
+        }
+        assert!(
+            whole.failure().is_none() && stepped.failure().is_none(),
+            "{what}"
+        );
+        if what.contains("disc(s)") {
+            let (_, c) = whole.body_area_and_centroid(0).unwrap();
+            assert!(
+                c[1] > 40.0 || c[1] < 28.0,
+                "{what}: the disc did not cross rows: {c:?}"
+            );
+        }
+        let fields = |sim: &Simulation| {
+            let mut all: Vec<(String, Vec<u64>)> = (0..9)
+                .map(|q| (format!("f{q}"), bits(&sim.population(q).unwrap().to_vec())))
+                .collect();
+            all.push(("ρ".into(), bits(&sim.rho().to_vec())));
+            all.push(("u_x".into(), bits(&sim.ux().to_vec())));
+            all.push(("u_y".into(), bits(&sim.uy().to_vec())));
+            for (c, f) in sim.force().iter().enumerate() {
+                all.push((format!("F{c}"), bits(&f.to_vec())));
+            }
+            for k in 0..sim.body_count() {
+                let b = sim.body_fields(k).unwrap();
+                all.push((format!("body {k} d_x"), bits(&b.displacement[0])));
+                all.push((format!("body {k} d_y"), bits(&b.displacement[1])));
+                all.push((format!("body {k} φ"), bits(&b.level_set)));
+            }
+            all
+        };
+        for ((name, a), (_, b)) in fields(&whole).into_iter().zip(fields(&stepped)) {
+            assert!(a == b, "{what}: {name} differs");
+        }
+    }
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}

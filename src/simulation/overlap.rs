@@ -19,7 +19,7 @@ use super::phases::{Phase, timed};
 use super::{Runs, Simulation, relabel, reset_force};
 use crate::error::Result;
 use crate::lattice::HALO;
-use crate::step::{InPlacePlan, InPlaceStep, RowForce};
+use crate::step::{InPlacePlan, InPlaceStep, MomentRows, RowForce};
 use crate::team::{Join, Team};
 use crate::tiles::{TileRows, Tiling, field_rows};
 use lbrmt_kernels::Specialisation;
@@ -76,8 +76,7 @@ impl Simulation {
             self.lattice.perm(),
             kind,
             (self.level, width, specialisation),
-            // The bodies read the moments every step.
-            (self.boundaries.periodic_x(), true),
+            (self.boundaries.periodic_x(), MomentRows::All),
         );
         let view = self.lattice.in_place_view();
         let (fx, fy, labels) = (view.fx, view.fy, view.labels);

@@ -5,7 +5,28 @@
 use super::*;
 use lbrmt_kernels::filter::weighted_sum_5;
 
+/// Rows beyond the window and its ring whose moments a body may read in the next step:
+/// a window that moves in its solid step (at most [`MARGIN`] beyond its band, which
+/// moved by under a node) reads the fluid's velocity at its new band's nodes, which lay
+/// within the old window or a node beyond it.
+const MOVE_ROWS: isize = 2;
+
 impl WindowedBody {
+    /// Marks in `rows` (one per grid row) the rows whose ρ and u the body reads between
+    /// this step's collision and the next: its window and ring (the advection velocity,
+    /// the excess density's correction, the density relaxation, the clamp's momentum),
+    /// widened by [`MOVE_ROWS`].
+    pub fn fluid_rows(&self, domain: &Domain, rows: &mut [bool]) {
+        let reach = RING + MOVE_ROWS;
+        let first = self.origin[1] - reach;
+        let last = self.origin[1] + self.size[1] as isize - 1 + reach;
+        for j in first..=last.min(first + domain.extent(1) - 1) {
+            if let Some((_, gj)) = domain.node(0, j) {
+                rows[gj as usize] = true;
+            }
+        }
+    }
+
     pub(super) fn remember_velocity(&mut self, domain: &Domain, u: [&[f64]; 2]) {
         let rs = self.ring_size();
         for k in 0..rs[0] * rs[1] {
