@@ -8,8 +8,7 @@ use crate::obstacle::cover;
 use crate::obstacle::links::ObstacleLinks;
 use crate::solid::{Contact, Domain, WindowedBody, body_contact_forces};
 use crate::step::{
-    Coefficients, InPlaceStep, MomentRows, RowMoments, fused_step, in_place_step, initialise,
-    reference_step,
+    Coefficients, InPlaceStep, MomentRows, fused_step, in_place_step, initialise, reference_step,
 };
 use crate::team::Team;
 use crate::tiles::{Tiling, Workers, default_tile_height};
@@ -188,7 +187,7 @@ pub struct Simulation {
     history: HistoryLog,
     /// Scratch: which nodes of each row the coming step writes ρ and u for
     /// ([`Simulation::moment_rows`]).
-    moment_rows: Vec<RowMoments>,
+    moment_rows: Vec<bool>,
     /// The obstacles' momentum exchange after each of the latest two steps, tagged with
     /// the step, when a body is clamped to one: a structure's force pairs the
     /// exchange of the step before with the body's momentum change (see
@@ -564,28 +563,24 @@ impl Simulation {
         Ok(())
     }
 
-    /// Which nodes' ρ and u the coming step writes, into `rows`: everywhere at the
-    /// last step of a [`Simulation::run`] (`last`), for what reads them after it (the
-    /// outputs, the health check, a checkpoint, the caller); otherwise where something
-    /// reads them before the next step: the rows of the bodies' windows
-    /// ([`WindowedBody::fluid_rows`]), the rows along a bottom or top side whose fill
-    /// reads them, and the ends of every row where a left or right side's does
-    /// ([`Boundaries::read_moments`]). An obstacle's nodes are set to rest after each
-    /// step, and its links read populations only.
-    fn moment_rows<'a>(&self, last: bool, rows: &'a mut Vec<RowMoments>) -> MomentRows<'a> {
-        if last {
+    /// Which rows' ρ and u the coming step writes, in `rows`: all at the last step of
+    /// a [`Simulation::run`] (`last`), for what reads them after it (the outputs, the
+    /// health check, a checkpoint, the caller); otherwise those something reads before
+    /// the next step. That is every row where a left or right side's fill reads them
+    /// ([`Boundaries::read_moments_at`]: each row's end nodes); else the rows of the
+    /// bodies' windows ([`WindowedBody::fluid_rows`]) and the two along a bottom or top
+    /// side whose fill reads them. An obstacle's nodes are set to rest after each step,
+    /// and its links read populations only.
+    fn moment_rows<'a>(&self, last: bool, rows: &'a mut Vec<bool>) -> MomentRows<'a> {
+        let b = self.boundaries;
+        if last || Boundaries::read_moments_at(&[b.left, b.right]) {
             return MomentRows::All;
         }
-        let b = self.boundaries;
         let (ny, domain) = (self.ny(), self.domain());
-        let base = if Boundaries::read_moments_at(&[b.left, b.right]) {
-            RowMoments::Ends
-        } else {
-            RowMoments::Skip
-        };
-        let mut whole = vec![false; ny];
+        rows.clear();
+        rows.resize(ny, false);
         for w in &self.solids {
-            w.fluid_rows(&domain, &mut whole);
+            w.fluid_rows(&domain, rows);
         }
         // An outlet reads its nodes' inner neighbours as well: two rows at each side.
         for (read, edge_rows) in [
@@ -597,19 +592,13 @@ impl Simulation {
         ] {
             if read {
                 for j in edge_rows.into_iter().filter(|&j| j < ny) {
-                    whole[j] = true;
+                    rows[j] = true;
                 }
             }
         }
-        if whole.iter().all(|&w| w) {
+        if rows.iter().all(|&w| w) {
             return MomentRows::All;
         }
-        rows.clear();
-        rows.extend(
-            whole
-                .iter()
-                .map(|&w| if w { RowMoments::All } else { base }),
-        );
         MomentRows::ByRow(rows)
     }
 

@@ -181,59 +181,27 @@ pub(crate) fn initialise(lattice: &mut Lattice, coefficients: &Coefficients) {
     );
 }
 
-/// Which nodes of a row a step writes ρ and u for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum RowMoments {
-    /// None: nothing reads the row's moments before the next step.
-    Skip,
-    /// The first and the last [`END_NODES`]: what a side at x = 0 or x = nx that reads
-    /// the moments takes (its nodes' and, at an outlet, their inner neighbours').
-    Ends,
-    /// Every node.
-    All,
-}
-
-/// The nodes at each end of a row that [`RowMoments::Ends`] writes.
-pub(crate) const END_NODES: usize = 2;
-
 /// Which rows of the grid a step writes ρ and u for.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum MomentRows<'a> {
-    /// Every node of every row.
+    /// Every row.
     All,
-    /// Row j as the j-th entry says.
-    ByRow(&'a [RowMoments]),
+    /// Row j if the j-th entry is true.
+    ByRow(&'a [bool]),
 }
 
 impl MomentRows<'_> {
-    fn row(&self, j: usize) -> RowMoments {
+    fn writes(&self, j: usize) -> bool {
         match self {
-            MomentRows::All => RowMoments::All,
+            MomentRows::All => true,
             MomentRows::ByRow(rows) => rows[j],
         }
     }
 }
 
-/// The runs of a row of `n` nodes that a kernel takes one call each, and whether each
-/// writes its moments: one run, or three for [`RowMoments::Ends`]. A node's arithmetic
-/// is the same in any run (a run's remainder takes the level's scalar, which rounds as
-/// its lanes do), so the bits do not depend on the cut.
-fn moment_runs(n: usize, m: RowMoments) -> impl Iterator<Item = (Range<usize>, bool)> {
-    let runs = match m {
-        RowMoments::Ends if n > 2 * END_NODES => [
-            (0..END_NODES, true),
-            (END_NODES..n - END_NODES, false),
-            (n - END_NODES..n, true),
-        ],
-        RowMoments::Skip => [(0..n, false), (n..n, false), (n..n, false)],
-        _ => [(0..n, true), (n..n, false), (n..n, false)],
-    };
-    runs.into_iter().filter(|(r, _)| !r.is_empty())
-}
-
 /// One step with a fused kernel over the tiles: pull, collide and write in one pass per
 /// row, the workers each taking their run of tiles; the other buffer becomes current.
-/// The lattice's ρ and u are written where `moments` says: elsewhere they keep an
+/// The lattice's ρ and u are written on the rows `moments` names: elsewhere they keep an
 /// earlier step's values until a step that writes them.
 pub(crate) fn fused_step(
     lattice: &mut Lattice,
@@ -252,36 +220,27 @@ pub(crate) fn fused_step(
             let global = shape.row(j as isize);
             let padded = tile.padded_row_start(shape, j);
             let local = padded + HALO..padded + HALO + shape.nx;
-            // Streaming stores need each call's first node aligned: such rows are whole.
-            let row_moments = match moments.row(j) {
-                RowMoments::Ends if stores == Stores::Streaming => RowMoments::All,
-                m => m,
+            let src: [&[f64]; Q] = std::array::from_fn(|q| {
+                let start = shape.idx(-CX[q] as isize, j as isize - CY[q] as isize);
+                &src[q][start..start + shape.nx]
+            });
+            let (force, relaxation) = coefficients_for(
+                coefficients,
+                specialisation,
+                ([fx, fy], excess, global.clone()),
+                labels,
+                global,
+            );
+            let row = Row {
+                src,
+                dst: rows_mut(&mut tile.arrays, local.clone()),
+                moments: moments.writes(j).then(|| Moments {
+                    rho: &mut tile.rho[local.clone()],
+                    ux: &mut tile.ux[local.clone()],
+                    uy: &mut tile.uy[local],
+                }),
             };
-            for (run, with_moments) in moment_runs(shape.nx, row_moments) {
-                let src: [&[f64]; Q] = std::array::from_fn(|q| {
-                    let start = shape.idx(-CX[q] as isize, j as isize - CY[q] as isize);
-                    &src[q][start + run.start..start + run.end]
-                });
-                let at = global.start + run.start..global.start + run.end;
-                let (force, relaxation) = coefficients_for(
-                    coefficients,
-                    specialisation,
-                    ([fx, fy], excess, at.clone()),
-                    labels,
-                    at,
-                );
-                let fields = local.start + run.start..local.start + run.end;
-                let row = Row {
-                    src,
-                    dst: rows_mut(&mut tile.arrays, fields.clone()),
-                    moments: with_moments.then(|| Moments {
-                        rho: &mut tile.rho[fields.clone()],
-                        ux: &mut tile.ux[fields.clone()],
-                        uy: &mut tile.uy[fields],
-                    }),
-                };
-                fused::fused_row(level, width, stores, row, force, relaxation);
-            }
+            fused::fused_row(level, width, stores, row, force, relaxation);
             if periodic_x {
                 for (q, f) in tile.arrays.iter_mut().enumerate() {
                     copy_periodic_x_row(&mut f[padded..padded + shape.stride], shape.nx, q);
@@ -310,7 +269,7 @@ pub(crate) enum InPlaceStep {
 /// [`InPlaceStep::Stream`] the caller folds the populations that left through the
 /// boundary back in ([`crate::boundary::fold_after_stream`]); after
 /// [`InPlaceStep::Local`] it fills the ghosts as after any step. ρ and u are written
-/// where `moments` says, as in [`fused_step`].
+/// on the rows `moments` names, as in [`fused_step`].
 pub(crate) fn in_place_step(
     lattice: &mut Lattice,
     tiling: &Tiling,
@@ -363,7 +322,7 @@ pub(crate) struct InPlacePlan<'m> {
     width: Width,
     specialisation: Specialisation,
     periodic_x: bool,
-    /// Which nodes of each row write their ρ and u.
+    /// The rows that write their ρ and u.
     moments: MomentRows<'m>,
     perm: [usize; Q],
     held_by: [usize; Q],
@@ -448,47 +407,44 @@ impl<'m> InPlacePlan<'m> {
                 });
                 fold_periodic_x_row(&mut row, &self.perm, shape.nx, j, shape.ny);
             }
-            for (run, with_moments) in moment_runs(shape.nx, self.moments.row(j)) {
-                let at = global.start + run.start..global.start + run.end;
-                let fields = local + run.start..local + run.end;
-                let (force, relaxation) = match force {
-                    RowForce::Grid(force, excess) => coefficients_for(
-                        coefficients,
-                        self.specialisation,
-                        (force, excess, at.clone()),
-                        labels,
-                        at,
-                    ),
-                    RowForce::Rows(force) => coefficients_for(
-                        coefficients,
-                        self.specialisation,
-                        (force, None, fields.clone()),
-                        labels,
-                        at,
-                    ),
-                    RowForce::Known([fx, fy]) => (
-                        Force::Uniform { fx, fy },
-                        relaxation_for(coefficients, self.specialisation, labels, at),
-                    ),
-                };
-                let mut it = arrays.iter_mut().zip(self.shift);
-                let row_arrays: [&mut [f64]; Q] = std::array::from_fn(|_| {
-                    let (a, (sx, _)) = it.next().expect("nine arrays");
-                    let start = (fields.start as isize + sx) as usize;
-                    &mut a[start..start + run.len()]
-                });
-                let row = InPlaceRow {
-                    arrays: row_arrays,
-                    read: self.read,
-                    write: self.write,
-                    moments: with_moments.then(|| Moments {
-                        rho: &mut rho[fields.clone()],
-                        ux: &mut ux[fields.clone()],
-                        uy: &mut uy[fields],
-                    }),
-                };
-                fused::fused_row_in_place(self.level, self.width, row, force, relaxation);
-            }
+            let (force, relaxation) = match force {
+                RowForce::Grid(force, excess) => coefficients_for(
+                    coefficients,
+                    self.specialisation,
+                    (force, excess, global.clone()),
+                    labels,
+                    global,
+                ),
+                RowForce::Rows(force) => coefficients_for(
+                    coefficients,
+                    self.specialisation,
+                    (force, None, local..local + shape.nx),
+                    labels,
+                    global,
+                ),
+                RowForce::Known([fx, fy]) => (
+                    Force::Uniform { fx, fy },
+                    relaxation_for(coefficients, self.specialisation, labels, global),
+                ),
+            };
+            let mut it = arrays.iter_mut().zip(self.shift);
+            let row_arrays: [&mut [f64]; Q] = std::array::from_fn(|_| {
+                let (a, (sx, _)) = it.next().expect("nine arrays");
+                let start = (local as isize + sx) as usize;
+                &mut a[start..start + shape.nx]
+            });
+            let fields = local..local + shape.nx;
+            let row = InPlaceRow {
+                arrays: row_arrays,
+                read: self.read,
+                write: self.write,
+                moments: self.moments.writes(j).then(|| Moments {
+                    rho: &mut rho[fields.clone()],
+                    ux: &mut ux[fields.clone()],
+                    uy: &mut uy[fields],
+                }),
+            };
+            fused::fused_row_in_place(self.level, self.width, row, force, relaxation);
             if fold {
                 for (a, array) in arrays.iter_mut().enumerate() {
                     copy_periodic_x_row(
