@@ -684,6 +684,70 @@ fn a_clamped_beam_bends_under_its_weight_as_a_cantilever_of_its_solid_and_fluid(
     );
 }
 
+/// With `fluid_bulk_correction` the same cantilever bends as its material does: its G
+/// and κ are scaled by one factor s so that, with the fluid's ρ_s c_s² added to κ,
+/// the plane-strain modulus is the material's 4κG/(κ + G), so its tip is the
+/// Timoshenko cantilever's of the material (bending with the material's E', shear
+/// with the scaled G), where uncorrected it is some 15 % short of it.
+#[test]
+fn with_the_fluid_bulk_correction_a_clamped_beam_bends_as_its_material() {
+    let text = include_str!("../docs/cases/cantilever-weight.toml");
+    let case = lbrmt::scenario::Case::from_toml(text).unwrap();
+    let material = case.resolve().unwrap().config.bodies[0].material;
+    let mut corrected = case.clone();
+    corrected.bodies[0].fluid_bulk_correction = true;
+    let config = corrected.resolve().unwrap().config;
+    let beam = &config.bodies[0];
+    let (g, kappa, density) = (material.shear_modulus, material.bulk_modulus, beam.density);
+    let (g_s, kappa_s) = (beam.material.shear_modulus, beam.material.bulk_modulus);
+    let plane_strain = |kappa: f64, g: f64| 4.0 * kappa * g / (kappa + g);
+    // The scaled solid and its fluid: the material's plane-strain modulus, κ/G kept.
+    let mixture = plane_strain(kappa_s + density / 3.0, g_s);
+    assert!(
+        (mixture / plane_strain(kappa, g) - 1.0).abs() < 1e-12,
+        "{mixture} against {}",
+        plane_strain(kappa, g)
+    );
+    assert!((kappa_s / g_s - kappa / g).abs() < 1e-12 && g_s < g);
+
+    let h = match beam.shape {
+        BodyShape::Rectangle { height, .. } => height,
+        _ => panic!("the case's beam is a rectangle"),
+    };
+    let BodyShape::Rectangle { center, width, .. } = config.obstacles[0].shape else {
+        panic!("the case's clamp is a rectangle");
+    };
+    let length = config.probes[0].point[0] - (center[0] + width / 2.0);
+    let q = (density - 1.0) * (-config.gravity[1]) * h;
+    let n = 200_000;
+    let dy = 2.0 * h / n as f64;
+    let second_moment: f64 = (0..n)
+        .map(|k| {
+            let y = -h + (k as f64 + 0.5) * dy;
+            smoothed_heaviside(y.abs() - h / 2.0, BLUR_HALF_WIDTH) * y * y * dy
+        })
+        .sum();
+    let tip = |plane_strain: f64, shear: f64| {
+        q * length.powi(4) / (8.0 * plane_strain * second_moment)
+            + q * length * length / (2.0 * 5.0 / 6.0 * shear * h)
+    };
+    let expected = tip(plane_strain(kappa, g), g_s);
+    let uncorrected = tip(plane_strain(kappa + density / 3.0, g), g);
+    let mut sim = Simulation::new(config).unwrap();
+    sim.run(40_000);
+    assert!(sim.failure().is_none(), "{:?}", sim.failure());
+    let measured = -sim.probe_displacement(0).unwrap()[1];
+    eprintln!(
+        "s = {:.4}: tip {measured:.4} against {expected:.4} (the material's E'); uncorrected it would be {uncorrected:.4}",
+        g_s / g
+    );
+    assert!(expected / uncorrected > 1.15, "{expected} / {uncorrected}");
+    assert!(
+        (measured / expected - 1.0).abs() < 0.05,
+        "tip {measured} against {expected}"
+    );
+}
+
 /// Mass-proportional damping (`Body::damping`) acts through ū, which vanishes wherever
 /// the map is advected once the body is at rest, so it leaves a steady state as it
 /// was, and takes out the ringing on the way there. `docs/cases/cantilever-weight.toml`

@@ -295,6 +295,13 @@ pub struct BodySpec {
     /// (it vanishes there); default 0 (off). See [`crate::Body::damping`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<f64>,
+    /// Scale G and κ by one factor so that the body's plane-strain modulus, with the
+    /// bulk modulus of the fluid it carries (ρ_s c_s² in lattice units, which LB-RMT adds
+    /// to κ), is the material's: bending and its frequencies as the material's, the
+    /// shear modulus below it (`docs/method.md`, "Correcting for the fluid's bulk
+    /// modulus"); default false.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub fluid_bulk_correction: bool,
     /// Layers of the extrapolation band; default ceil(w) + 3.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub band_layers: Option<u8>,
@@ -569,6 +576,13 @@ mod tests {
         refused(
             &|c| c.bodies[0].shear_modulus = f64::NAN,
             &["bodies[0].shear_modulus = NaN"],
+        );
+        refused(
+            &|c| {
+                c.bodies[0].fluid_bulk_correction = true;
+                c.bodies[0].bulk_modulus = 0.0;
+            },
+            &["bodies[0].fluid_bulk_correction = true", "bulk_modulus > 0"],
         );
         refused(
             &|c| c.fluid.viscosity = Some(1e-3),

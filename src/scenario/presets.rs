@@ -63,6 +63,7 @@ fn turek_hron(
         tau_in_shell: true,
         density_relaxation: None,
         damping: None,
+        fluid_bulk_correction: false,
         anchor: None,
         clamped_to: Some(0),
     }];
@@ -97,6 +98,7 @@ fn stiff_disc(center: [f64; 2], radius: f64, shear_modulus: f64, density: f64) -
         tau_in_shell: false,
         density_relaxation: PRESET_DENSITY_RELAXATION,
         damping: None,
+        fluid_bulk_correction: false,
         anchor: None,
         clamped_to: None,
     }
@@ -205,6 +207,7 @@ fn rotor_body(center: [f64; 2], amplitude: f64) -> BodySpec {
         tau_in_shell: false,
         density_relaxation: None,
         damping: None,
+        fluid_bulk_correction: false,
         anchor: Some(AnchorSpec {
             radius: 0.05,
             amplitude,
@@ -309,6 +312,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 tau_in_shell: false,
                 density_relaxation: None,
                 damping: None,
+                fluid_bulk_correction: false,
                 anchor: None,
                 clamped_to: None,
             }],
@@ -340,6 +344,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 tau_in_shell: false,
                 density_relaxation: None,
                 damping: None,
+                fluid_bulk_correction: false,
                 anchor: None,
                 clamped_to: None,
             }];
@@ -440,6 +445,7 @@ pub fn preset(name: &str) -> Result<Case> {
                 tau_in_shell: false,
                 density_relaxation: None,
                 damping: None,
+                fluid_bulk_correction: false,
                 anchor: None,
                 clamped_to: None,
             }],

@@ -323,7 +323,20 @@ impl Case {
                     "must be a finite number ≥ 0",
                 ));
             }
-            let (g, kappa) = (units.modulus(g_phys), units.modulus(b.bulk_modulus));
+            let (mut g, mut kappa) = (units.modulus(g_phys), units.modulus(b.bulk_modulus));
+            if b.fluid_bulk_correction {
+                let s = crate::solid::fluid_bulk_scale(g, kappa, density_ratio).ok_or_else(|| {
+                    Error::out_of_range(
+                        name("fluid_bulk_correction"),
+                        true,
+                        format!(
+                            "needs shear_modulus > 0 and bulk_modulus > 0 (here {g_phys} Pa and {} Pa)",
+                            b.bulk_modulus
+                        ),
+                    )
+                })?;
+                (g, kappa) = (s * g, s * kappa);
+            }
             let tau_s = b.tau.unwrap_or(self.fluid.tau);
             if g > 0.0 {
                 // κ/G as the user meant it: 0.45 / 0.15 is 3 within rounding.
@@ -679,6 +692,7 @@ impl Case {
                             tau_in_shell: array.tau_in_shell,
                             density_relaxation: array.density_relaxation,
                             damping: None,
+                            fluid_bulk_correction: false,
                             band_layers: array.band_layers,
                             anchor: None,
                             clamped_to: None,

@@ -44,6 +44,26 @@ pub struct Anchor {
 /// fraction of a node's velocity in one step, far from the 1 where it would reverse it.
 pub const MAX_DAMPING: f64 = 0.1;
 
+/// The factor s by which a body's G and κ (lattice units) are scaled so that, with the
+/// bulk modulus ρ_s c_s² of the fluid it carries (its mass follows the map, so its
+/// pressure resists the body's area change: `docs/method.md`, "The fluid in a body
+/// stiffens it"), its plane-strain modulus is the material's:
+/// 4 (sκ + ρ_s c_s²) sG / (s(κ + G) + ρ_s c_s²) = 4κG / (κ + G), the positive root of
+/// κ s² + (ρ_s c_s² − κ) s − κ ρ_s c_s² / (κ + G) = 0, in (0, 1). `None` unless G, κ and
+/// ρ_s are positive and finite.
+pub(crate) fn fluid_bulk_scale(shear: f64, bulk: f64, density: f64) -> Option<f64> {
+    let fluid = density * lbrmt_kernels::d2q9::CS2;
+    if !([shear, bulk, fluid]
+        .iter()
+        .all(|v| v.is_finite() && *v > 0.0))
+    {
+        return None;
+    }
+    let b = fluid - bulk;
+    let c = bulk * fluid / (bulk + shear);
+    Some((-b + (b * b + 4.0 * bulk * c).sqrt()) / (2.0 * bulk))
+}
+
 /// The anchor's stiffness K, per step² in lattice units (SPEC §4).
 pub const ANCHOR_STIFFNESS: f64 = 0.01;
 
