@@ -613,6 +613,55 @@ fn a_clamped_dense_beam_at_rest_has_no_density_mismatch() {
     assert!(later < 1e-12, "after 1 000 steps: {later:e}");
 }
 
+/// The cantilever of `docs/cases/cantilever-weight.toml` as beam theory sees it: its
+/// uniform load q = (ρ_s − ρ_f) g h, its free length L from the clamp's face to the
+/// probe, and the tip `deflection(E', G)` = q L⁴/(8 E' I) + q L²/(2 k_s G h) of a
+/// plane-strain Timoshenko cantilever with I the second moment of the blurred section
+/// ∫ H y² dy (SPEC §4's H, w = 1.5) and k_s = 5/6.
+struct Cantilever {
+    load: f64,
+    length: f64,
+    thickness: f64,
+    second_moment: f64,
+}
+
+impl Cantilever {
+    fn of(config: &Config) -> Self {
+        let beam = &config.bodies[0];
+        let BodyShape::Rectangle { height: h, .. } = beam.shape else {
+            panic!("the case's beam is a rectangle");
+        };
+        let BodyShape::Rectangle { center, width, .. } = config.obstacles[0].shape else {
+            panic!("the case's clamp is a rectangle");
+        };
+        let n = 200_000;
+        let dy = 2.0 * h / n as f64;
+        let second_moment = (0..n)
+            .map(|k| {
+                let y = -h + (k as f64 + 0.5) * dy;
+                smoothed_heaviside(y.abs() - h / 2.0, BLUR_HALF_WIDTH) * y * y * dy
+            })
+            .sum();
+        Cantilever {
+            load: (beam.density - 1.0) * (-config.gravity[1]) * h,
+            length: config.probes[0].point[0] - (center[0] + width / 2.0),
+            thickness: h,
+            second_moment,
+        }
+    }
+
+    fn deflection(&self, plane_strain: f64, shear: f64) -> f64 {
+        let (q, l) = (self.load, self.length);
+        q * l.powi(4) / (8.0 * plane_strain * self.second_moment)
+            + q * l * l / (2.0 * 5.0 / 6.0 * shear * self.thickness)
+    }
+}
+
+/// The plane-strain modulus 4κG/(κ + G).
+fn plane_strain(kappa: f64, g: f64) -> f64 {
+    4.0 * kappa * g / (kappa + g)
+}
+
 /// `docs/cases/cantilever-weight.toml`: a beam 8 nodes thick clamped to a rectangle
 /// and free over L = 48 nodes, twice as dense as the fluid, loaded by its weight g in
 /// a closed box of fluid at rest (G = 0.01, κ = 5G, the beam's own τ 1.5 over its
@@ -630,42 +679,21 @@ fn a_clamped_beam_bends_under_its_weight_as_a_cantilever_of_its_solid_and_fluid(
         lbrmt::scenario::Case::from_toml(include_str!("../docs/cases/cantilever-weight.toml"))
             .unwrap();
     let config = case.resolve().unwrap().config;
-    let g = -config.gravity[1];
     let beam = &config.bodies[0];
     let (shear, bulk, density) = (
         beam.material.shear_modulus,
         beam.material.bulk_modulus,
         beam.density,
     );
-    // The beam's thickness, and its free length from the obstacle's face to the probe.
-    let BodyShape::Rectangle { height: h, .. } = beam.shape else {
-        panic!("the case's beam is a rectangle");
-    };
-    let BodyShape::Rectangle { center, width, .. } = config.obstacles[0].shape else {
-        panic!("the case's clamp is a rectangle");
-    };
-    let length = config.probes[0].point[0] - (center[0] + width / 2.0);
+    let cantilever = Cantilever::of(&config);
     let mut sim = Simulation::new(config).unwrap();
     sim.run(40_000);
     assert!(sim.failure().is_none(), "{:?}", sim.failure());
 
-    let n = 200_000;
-    let dy = 2.0 * h / n as f64;
-    let second_moment: f64 = (0..n)
-        .map(|k| {
-            let y = -h + (k as f64 + 0.5) * dy;
-            smoothed_heaviside(y.abs() - h / 2.0, BLUR_HALF_WIDTH) * y * y * dy
-        })
-        .sum();
-    let q = (density - 1.0) * g * h;
-    let tip = |kappa: f64| {
-        let plane_strain = 4.0 * kappa * shear / (kappa + shear);
-        q * length.powi(4) / (8.0 * plane_strain * second_moment)
-            + q * length * length / (2.0 * 5.0 / 6.0 * shear * h)
-    };
+    let tip = |kappa: f64| cantilever.deflection(plane_strain(kappa, shear), shear);
     let (with_fluid, solid_alone) = (tip(bulk + density / 3.0), tip(bulk));
     let measured = -sim.probe_displacement(0).unwrap()[1];
-    let weight = (density - 1.0) * g * length * h;
+    let weight = cantilever.load * cantilever.length;
     let held = -sim.obstacle_force(0).unwrap()[1];
     eprintln!(
         "tip {measured:.4} against {with_fluid:.4} (κ + ρ_s c_s²) and {solid_alone:.4} (κ); clamp {held:.4e} of weight {weight:.4e}"
@@ -700,7 +728,6 @@ fn with_the_fluid_bulk_correction_a_clamped_beam_bends_as_its_material() {
     let beam = &config.bodies[0];
     let (g, kappa, density) = (material.shear_modulus, material.bulk_modulus, beam.density);
     let (g_s, kappa_s) = (beam.material.shear_modulus, beam.material.bulk_modulus);
-    let plane_strain = |kappa: f64, g: f64| 4.0 * kappa * g / (kappa + g);
     // The scaled solid and its fluid: the material's plane-strain modulus, κ/G kept.
     let mixture = plane_strain(kappa_s + density / 3.0, g_s);
     assert!(
@@ -710,29 +737,9 @@ fn with_the_fluid_bulk_correction_a_clamped_beam_bends_as_its_material() {
     );
     assert!((kappa_s / g_s - kappa / g).abs() < 1e-12 && g_s < g);
 
-    let h = match beam.shape {
-        BodyShape::Rectangle { height, .. } => height,
-        _ => panic!("the case's beam is a rectangle"),
-    };
-    let BodyShape::Rectangle { center, width, .. } = config.obstacles[0].shape else {
-        panic!("the case's clamp is a rectangle");
-    };
-    let length = config.probes[0].point[0] - (center[0] + width / 2.0);
-    let q = (density - 1.0) * (-config.gravity[1]) * h;
-    let n = 200_000;
-    let dy = 2.0 * h / n as f64;
-    let second_moment: f64 = (0..n)
-        .map(|k| {
-            let y = -h + (k as f64 + 0.5) * dy;
-            smoothed_heaviside(y.abs() - h / 2.0, BLUR_HALF_WIDTH) * y * y * dy
-        })
-        .sum();
-    let tip = |plane_strain: f64, shear: f64| {
-        q * length.powi(4) / (8.0 * plane_strain * second_moment)
-            + q * length * length / (2.0 * 5.0 / 6.0 * shear * h)
-    };
-    let expected = tip(plane_strain(kappa, g), g_s);
-    let uncorrected = tip(plane_strain(kappa + density / 3.0, g), g);
+    let cantilever = Cantilever::of(&config);
+    let expected = cantilever.deflection(plane_strain(kappa, g), g_s);
+    let uncorrected = cantilever.deflection(plane_strain(kappa + density / 3.0, g), g);
     let mut sim = Simulation::new(config).unwrap();
     sim.run(40_000);
     assert!(sim.failure().is_none(), "{:?}", sim.failure());
