@@ -185,7 +185,7 @@ pub struct Simulation {
     obstacles: Option<ObstacleLinks>,
     /// The obstacles' forces and the probes' displacements, step by step, when asked for.
     history: HistoryLog,
-    /// Scratch: which nodes of each row the coming step writes ρ and u for
+    /// Scratch: which rows the coming step writes ρ and u for
     /// ([`Simulation::moment_rows`]).
     moment_rows: Vec<bool>,
     /// The obstacles' momentum exchange after each of the latest two steps, tagged with
@@ -496,7 +496,10 @@ impl Simulation {
     /// Advances `n` time steps, or stops at the first step a body cannot take (a band
     /// node that cannot be fitted, a body stretched beyond its band) with that error.
     /// The fields are then those of that step in progress: with several threads the
-    /// fluid rows away from every body may already have taken it.
+    /// fluid rows away from every body may already have taken it, and ρ and u on the
+    /// rows away from the bodies may be an earlier step's of this call (a step writes
+    /// them only where something reads them before the next, and a call's last step
+    /// everywhere: `docs/method.md` §1).
     pub fn try_run(&mut self, n: u64) -> Result<()> {
         if let Some(e) = &self.failure {
             return Err(Error::Stopped(Box::new(e.clone())));

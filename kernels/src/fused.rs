@@ -61,8 +61,8 @@ pub struct Row<'a> {
 }
 
 /// Where a kernel writes a row's moments, each slice of the row's length. A step whose
-/// moments nothing reads passes none: the three stores are a seventh of a node's memory
-/// traffic, and more of its time in cache.
+/// moments nothing reads passes none: beyond the caches their stores and the reads of
+/// their lines are a quarter of an in-place node's memory traffic.
 pub struct Moments<'a> {
     /// Density.
     pub rho: &'a mut [f64],
