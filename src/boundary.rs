@@ -76,6 +76,14 @@ impl Side {
         }
     }
 
+    /// Whether the ghost fill or the in-place fold reads the lattice's ρ and u at this
+    /// side: a moving wall (its term is weighted by the wall node's ρ), an inlet or an
+    /// outlet (its node's u and its inner neighbour's). Periodic sides and walls at rest
+    /// read populations only.
+    pub(crate) fn reads_moments(self) -> bool {
+        !matches!(self, Side::Periodic | Side::Wall)
+    }
+
     /// Whether the side lets fluid through (an inlet or an outlet): not a wall for the
     /// solid's mirrors and contact.
     pub fn is_open(self) -> bool {
@@ -196,16 +204,6 @@ impl Boundaries {
             bottom: ramp(self.bottom),
             top: ramp(self.top),
         }
-    }
-
-    /// Whether the ghost fill or the in-place fold reads the lattice's ρ and u at any of
-    /// `sides`: at a moving wall (its term is weighted by the wall node's ρ), an inlet
-    /// or an outlet (its node's u and its inner neighbour's). Periodic sides and walls at
-    /// rest read populations only.
-    pub(crate) fn read_moments_at(sides: &[Side]) -> bool {
-        sides
-            .iter()
-            .any(|side| !matches!(side, Side::Periodic | Side::Wall))
     }
 
     /// Whether the domain is periodic in x.

@@ -570,13 +570,13 @@ impl Simulation {
     /// a [`Simulation::run`] (`last`), for what reads them after it (the outputs, the
     /// health check, a checkpoint, the caller); otherwise those something reads before
     /// the next step. That is every row where a left or right side's fill reads them
-    /// ([`Boundaries::read_moments_at`]: each row's end nodes); else the rows of the
+    /// ([`Side::reads_moments`]: each row's end nodes); else the rows of the
     /// bodies' windows ([`WindowedBody::fluid_rows`]) and the two along a bottom or top
     /// side whose fill reads them. An obstacle's nodes are set to rest after each step,
     /// and its links read populations only.
     fn moment_rows<'a>(&self, last: bool, rows: &'a mut Vec<bool>) -> MomentRows<'a> {
         let b = self.boundaries;
-        if last || Boundaries::read_moments_at(&[b.left, b.right]) {
+        if last || b.left.reads_moments() || b.right.reads_moments() {
             return MomentRows::All;
         }
         let (ny, domain) = (self.ny(), self.domain());
@@ -587,9 +587,9 @@ impl Simulation {
         }
         // An outlet reads its nodes' inner neighbours as well: two rows at each side.
         for (read, edge_rows) in [
-            (Boundaries::read_moments_at(&[b.bottom]), [0, 1]),
+            (b.bottom.reads_moments(), [0, 1]),
             (
-                Boundaries::read_moments_at(&[b.top]),
+                b.top.reads_moments(),
                 [ny.saturating_sub(1), ny.saturating_sub(2)],
             ),
         ] {

@@ -226,14 +226,17 @@ fn by_width<I: Isa, F: ForceAt, R: OmegaAt>(
     force: &F,
     relax: &R,
 ) {
-    let Row { src, dst, moments } = row;
+    let Row {
+        src,
+        mut dst,
+        moments,
+    } = row;
     let n = dst[0].len();
     assert!(
         dst.iter().all(|d| d.len() == n),
         "the destination rows must have one length"
     );
     let src: [&[f64]; Q] = src.map(|s| &s[..n]);
-    let mut dst = dst;
     let mut io = TwoBuffers {
         src: &src,
         dst: &mut dst,
@@ -1111,6 +1114,12 @@ mod tests {
         eprintln!("shifted kernels vs reference: worst {worst} ulps");
     }
 
+    /// `fields` as a row's moments (ρ, uₓ, u_y), if `on`.
+    fn moments_into(fields: &mut [Vec<f64>; 3], on: bool) -> Option<Moments<'_>> {
+        let [rho, ux, uy] = fields;
+        on.then(|| Moments { rho, ux, uy })
+    }
+
     /// A row run without its moments writes the populations of one run with them,
     /// bit for bit, in every kernel: the moments' stores are all that differs.
     #[test]
@@ -1148,30 +1157,22 @@ mod tests {
                     for width in [Width::Scalar, Width::X4, Width::X8] {
                         let two_buffer = |with_moments: bool| {
                             let mut out = vec![vec![0.0; n]; Q];
-                            let [mut r, mut x, mut y] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+                            let mut fields = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
                             let mut it = out.iter_mut();
                             let dst: [&mut [f64]; Q] =
                                 std::array::from_fn(|_| it.next().unwrap().as_mut_slice());
-                            let moments = with_moments.then(|| Moments {
-                                rho: &mut r,
-                                ux: &mut x,
-                                uy: &mut y,
-                            });
+                            let moments = moments_into(&mut fields, with_moments);
                             let io = Row { src, dst, moments };
                             fused_row(level, width, Stores::Cached, io, force, relaxation);
                             out
                         };
                         let in_place = |with_moments: bool| {
                             let mut arrays = row.f.clone();
-                            let [mut r, mut x, mut y] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+                            let mut fields = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
                             let mut it = arrays.iter_mut();
                             let rows: [&mut [f64]; Q] =
                                 std::array::from_fn(|_| it.next().unwrap().as_mut_slice());
-                            let moments = with_moments.then(|| Moments {
-                                rho: &mut r,
-                                ux: &mut x,
-                                uy: &mut y,
-                            });
+                            let moments = moments_into(&mut fields, with_moments);
                             let io = InPlaceRow {
                                 arrays: rows,
                                 read: std::array::from_fn(|q| OPP[q]),
