@@ -115,9 +115,8 @@ pub struct Body {
     /// the fluid's τ near ½ a thin stiff body there goes unstable (`docs/method.md`,
     /// "The blur shell's τ"). It makes the fluid within w of the body as viscous as the
     /// body, a set of nodes whose edge moves by whole rows: on FSI1 at 8 nodes across
-    /// the beam the shell's width changes the tip by a factor of three, and the tip
-    /// rests where the beam's faces reach a row of nodes (`docs/method.md`, "The grid
-    /// holds FSI1's tip").
+    /// the beam the shell's width (not its τ) changes the tip by up to a factor of three
+    /// (`docs/method.md`, "The grid holds FSI1's tip").
     pub tau_in_shell: bool,
     /// The fraction a of the gap between the fluid's density in the body and the one its
     /// map gives (ρ_rest/J) closed each step, from 0 (off) to 1: after each collision
