@@ -288,7 +288,6 @@ fn one_thread_and_two_give_the_same_bits_with_a_body() {
     };
     let (u1, f1, b1) = run(1);
     let (u2, f2, b2) = run(2);
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&u1), bits(&u2));
     assert_eq!(bits(&f1), bits(&f2));
     assert!(
@@ -354,7 +353,6 @@ fn body_fields_copy_into_caller_arrays() {
     sim.copy_body_fields(0, [&mut dx, &mut dy], &mut phi)
         .unwrap();
     let owned = sim.body_fields(0).unwrap();
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&phi), bits(&owned.level_set));
     assert_eq!(bits(&dx), bits(&owned.displacement[0]));
     assert!(phi.iter().any(|p| p.is_nan()) && phi.iter().any(|&p| p < 0.0));
@@ -594,6 +592,7 @@ fn bodies_read_only_moments_their_runs_wrote() {
     }
 }
 
+/// The bit patterns of `v`, to compare fields exactly.
 fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
